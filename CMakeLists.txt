@@ -15,12 +15,22 @@ option(NAVGRAPH_WERROR "Treat warnings as errors (on in CI)" OFF)
 set(NAVGRAPH_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 option(NAVGRAPH_BUILD_TESTS "Build the tests" ON)
 option(NAVGRAPH_BUILD_BENCH "Build the benchmarks" ON)
+option(NAVGRAPH_FUZZ "Build the libFuzzer targets (clang only; see scripts/fuzz.sh)" OFF)
 set(NAVGRAPH_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real data (tests, bench)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
   set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+if(NAVGRAPH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "NAVGRAPH_FUZZ needs clang (CXX=clang++ CC=clang)")
+  endif()
+  # Coverage instrumentation and ASan+UBSan everywhere; fuzz targets add the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

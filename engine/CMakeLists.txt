@@ -21,3 +21,7 @@ navgraph_add_library(NAME engine
   PUBLIC_LINK navgraph::msgs
   PRIVATE_LINK TBB::tbb yaml-cpp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# Logs: MCAP reader/writer (navgraph::mcap, no engine dependency) and record/replay on
+# top of it (navgraph::log).
+add_subdirectory(log)

@@ -8,6 +8,8 @@ packages=(
   libtbb-dev libeigen3-dev libpcl-dev libopencv-dev libsuitesparse-dev
   libyaml-cpp-dev libproj-dev libspdlog-dev libfmt-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
+  libpcap-dev libzstd-dev liblz4-dev libtinyxml2-dev tcpdump
+  clang libclang-rt-14-dev nodejs
   python3 clang-format
 )
 

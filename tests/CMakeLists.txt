@@ -20,6 +20,25 @@ function(navgraph_add_test name source)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# navgraph_add_fuzzer(<name> <source> LIBS ...): a libFuzzer target, built only with
+# -DNAVGRAPH_FUZZ=ON and clang (scripts/fuzz.sh); the source defines
+# LLVMFuzzerTestOneInput. Without NAVGRAPH_FUZZ the same source is built as a
+# regression test that replays the files of tests/fuzz/corpus/<name>/ once each.
+function(navgraph_add_fuzzer name source)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS})
+  navgraph_set_target_properties(${name})
+  if(NAVGRAPH_FUZZ)
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    target_sources(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
+    add_test(NAME ${name}_corpus
+             COMMAND ${name} ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/${name})
+  endif()
+endfunction()
+
 navgraph_add_test(loader_test loader_test.cpp LIBS navgraph_test_support)
 navgraph_add_test(runtime_test runtime_test.cpp LIBS navgraph_test_support nlohmann_json::nlohmann_json)
 navgraph_add_test(ground_removal_test ground_removal_test.cpp LIBS navgraph::perception Eigen3::Eigen)
@@ -28,6 +47,11 @@ target_include_directories(cloud_io_test PRIVATE ${PCL_INCLUDE_DIRS})
 navgraph_add_test(graphs_test graphs_test.cpp LIBS navgraph::nodes)
 navgraph_add_test(cli_test cli_test.cpp LIBS navgraph::io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test navgraph)
+
+add_subdirectory(velodyne)
+add_subdirectory(sensors)
+add_subdirectory(log)
+add_subdirectory(fuzz)
 
 # find_package(navgraph) works for a project outside this tree.
 add_test(NAME downstream_find_package
@@ -40,6 +64,7 @@ if(CLANG_FORMAT)
   file(GLOB_RECURSE NAVGRAPH_FORMATTED CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/*.hpp
     ${PROJECT_SOURCE_DIR}/nodes/*.cpp ${PROJECT_SOURCE_DIR}/nodes/*.hpp
+    ${PROJECT_SOURCE_DIR}/drivers/*.cpp ${PROJECT_SOURCE_DIR}/drivers/*.hpp
     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
     ${PROJECT_SOURCE_DIR}/bench/*.cpp)
   add_test(NAME format_check COMMAND ${CLANG_FORMAT} --dry-run --Werror ${NAVGRAPH_FORMATTED})

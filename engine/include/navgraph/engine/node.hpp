@@ -31,6 +31,7 @@ struct MessageTraits;  // specialise with `static constexpr std::string_view kNa
   }
 
 NAVGRAPH_MESSAGE_TYPE(msgs::PointCloud, "PointCloud");
+NAVGRAPH_MESSAGE_TYPE(msgs::RawPacket, "RawPacket");
 NAVGRAPH_MESSAGE_TYPE(msgs::Imu, "Imu");
 NAVGRAPH_MESSAGE_TYPE(msgs::WheelOdometry, "WheelOdometry");
 NAVGRAPH_MESSAGE_TYPE(msgs::GnssFix, "GnssFix");

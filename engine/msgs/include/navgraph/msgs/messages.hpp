@@ -45,6 +45,16 @@ struct PointCloud : Message {
   std::vector<Point> points;
 };
 
+// A datagram exactly as a sensor sent it (e.g. one 1206-byte HDL-32E data packet),
+// byte for byte, so that a replay runs the very same decoder. header.stamp_ns is the
+// time it was received (the pcap record time, or the host clock for a live socket).
+struct RawPacket : Message {
+  std::vector<uint8_t> data;
+  uint32_t source_address = 0;  // IPv4, host byte order; 0 if unknown
+  uint16_t source_port = 0;
+  uint16_t destination_port = 0;
+};
+
 // IMU sample: angular rate and specific force in the sensor frame.
 struct Imu : Message {
   std::array<double, 3> angular_velocity{};       // [rad/s]
@@ -70,6 +80,9 @@ struct GnssFix : Message {
   double hdop = 0.0;
   uint8_t satellites = 0;
   Status status = Status::kNoFix;
+  bool has_velocity = false;  // RMC: speed and course valid
+  double speed = 0.0;         // [m/s] over ground
+  double course = 0.0;        // [deg] true, clockwise from north
 };
 
 // A pose with its 6x6 covariance (row-major, order x y z roll pitch yaw).

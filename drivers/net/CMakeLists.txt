@@ -1,0 +1,1 @@
+# drivers/net — see drivers/README.md.

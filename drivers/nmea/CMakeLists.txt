@@ -1,0 +1,1 @@
+# drivers/nmea — see drivers/README.md.

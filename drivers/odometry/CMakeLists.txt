@@ -1,0 +1,1 @@
+# drivers/odometry — see drivers/README.md.

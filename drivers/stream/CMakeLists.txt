@@ -1,0 +1,1 @@
+# drivers/stream — see drivers/README.md.

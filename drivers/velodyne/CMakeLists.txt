@@ -1,0 +1,1 @@
+# drivers/velodyne — see drivers/README.md.

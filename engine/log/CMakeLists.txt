@@ -1,0 +1,9 @@
+# navgraph::mcap — MCAP writer and reader (https://mcap.dev/spec). No engine
+# dependency: usable alone. zstd and lz4 stay private (plain library names so that the
+# exported package needs no find module for them).
+navgraph_add_library(NAME mcap
+  SOURCES
+    src/mcap_writer.cpp
+    src/mcap_reader.cpp
+  PRIVATE_LINK zstd lz4
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)

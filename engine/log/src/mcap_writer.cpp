@@ -1,0 +1,3 @@
+#include "navgraph/log/mcap.hpp"
+
+// Implemented with the MCAP writer/reader (sensors-and-logs issue).
