@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-find_package(nlohmann_json REQUIRED)
 include(GoogleTest)
 
 add_library(navgraph_test_support STATIC support/test_nodes.cpp)

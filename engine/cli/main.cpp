@@ -15,10 +15,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 #include "navgraph/engine/graph_spec.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/engine/runtime.hpp"
+#include "navgraph/log/mcap.hpp"
+#include "navgraph/log/player.hpp"
+#include "navgraph/log/recorder.hpp"
 #include "register_all.hpp"
 
 namespace {
@@ -82,29 +86,189 @@ std::optional<ng::GraphSpec> Load(const std::string& file, const ng::Registry& r
   return std::move(result.graph);
 }
 
-int Run(const std::string& file, const std::vector<std::string>& sets, const std::string& out_dir,
-        int threads, bool profile, bool quiet, const ng::Registry& registry) {
-  const auto options = MakeLoadOptions(sets, out_dir);
+struct RunArgs {
+  std::string graph_file;
+  std::vector<std::string> sets;
+  std::string out_dir = "out";
+  int threads = 0;
+  bool profile = false;
+  bool quiet = false;
+  // Recording.
+  std::string record_file;
+  std::vector<std::string> record_ports;
+  std::string compression;  // "" = the graph's record.compression (default zstd)
+  // Replay.
+  std::string replay_log;
+  double rate = 1.0;
+  bool fast = false;
+  double start_s = 0.0, duration_s = 0.0;
+  bool loop = false;
+  // `navgraph record`: run the source nodes alone.
+  bool sources_only = false;
+  double stop_after_s = 0.0;
+};
+
+// The ports to record: --record-port, else the graph's record.ports, else every output
+// of every source node. Errors are printed; nullopt then.
+std::optional<std::vector<navgraph::log::RecordedPort>> RecordedPorts(const ng::GraphSpec& graph,
+                                                                      const RunArgs& args) {
+  std::vector<std::pair<std::string, std::string>> names;
+  for (const auto& p : args.record_ports) {
+    const size_t dot = p.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == p.size()) {
+      std::cerr << "navgraph: --record-port expects NODE.PORT, got '" << p << "'\n";
+      return std::nullopt;
+    }
+    names.emplace_back(p.substr(0, dot), p.substr(dot + 1));
+  }
+  if (names.empty()) {
+    for (const auto& p : graph.record.ports) names.emplace_back(p.node, p.port);
+  }
+  if (names.empty()) {
+    for (const auto& n : graph.nodes) {
+      if (!n.type->is_source()) continue;
+      for (const auto& port : n.type->outputs) names.emplace_back(n.name, port.name);
+    }
+  }
+  std::vector<navgraph::log::RecordedPort> ports;
+  for (const auto& [node, port] : names) {
+    const ng::NodeSpec* spec = graph.FindNode(node);
+    const int index = spec ? spec->type->OutputIndex(port) : -1;
+    if (index < 0) {
+      std::cerr << "navgraph: cannot record " << node << "." << port << ": "
+                << (spec ? "node '" + node + "' has no output port '" + port + "'"
+                         : "no node '" + node + "'")
+                << "\n";
+      return std::nullopt;
+    }
+    ports.push_back({node, port, spec->type->outputs[index].type});
+  }
+  return ports;
+}
+
+int Run(const RunArgs& args, const ng::Registry& registry) {
+  const auto options = MakeLoadOptions(args.sets, args.out_dir);
   if (!options) return kUsage;
   const std::string out = options->vars.at("out");  // --set out=DIR means --out DIR
-  auto graph = Load(file, registry, *options);
+  auto graph = Load(args.graph_file, registry, *options);
   if (!graph) return kInvalidGraph;
+  if (args.sources_only) {
+    // `navgraph record`: the drivers alone, nothing downstream.
+    std::erase_if(graph->nodes, [](const ng::NodeSpec& n) { return !n.type->is_source(); });
+    graph->edges.clear();
+    graph->record.ports.clear();
+    if (graph->nodes.empty()) {
+      std::cerr << "navgraph: " << args.graph_file << " has no source nodes to record\n";
+      return kInvalidGraph;
+    }
+  }
+
+  ng::RunOptions run;
+  run.threads = args.threads;
+  run.profile = args.profile;
+  run.progress = !args.quiet && ::isatty(STDERR_FILENO);
+  run.stop_flag = &g_stop_requested;
+
+  // Replay: the source nodes that have channels in the log become players.
+  if (!args.replay_log.empty()) {
+    navgraph::log::ReplayOptions replay;
+    replay.rate = args.fast ? 0.0 : args.rate;
+    replay.start_s = args.start_s;
+    replay.duration_s = args.duration_s;
+    replay.loop = args.loop;
+    navgraph::log::ReplayPlan plan;
+    try {
+      plan = navgraph::log::PlanReplay(args.replay_log, *graph, replay);
+    } catch (const std::exception& e) {
+      std::cerr << "navgraph: " << e.what() << "\n";
+      return kUsage;
+    }
+    for (const auto& e : plan.errors) std::cerr << "navgraph: " << args.replay_log << ": " << e << "\n";
+    if (!plan.errors.empty()) return kInvalidGraph;
+    if (plan.sources.empty()) {
+      std::cerr << "navgraph: " << args.replay_log
+                << ": no channel of the log belongs to a source node of " << args.graph_file
+                << " (channels are matched by their navgraph.node metadata)\n";
+      return kInvalidGraph;
+    }
+    if (!args.quiet) {
+      for (const auto& k : plan.kept)
+        std::cerr << "replay: node '" << k << "' has nothing in the log and runs as it is\n";
+      for (const auto& u : plan.unused) std::cerr << "replay: log topic " << u << " is not used\n";
+    }
+    run.replace_sources = std::move(plan.sources);
+  }
+
+  // Recording: --record FILE, or the graph's record.file.
+  std::unique_ptr<navgraph::log::Recorder> recorder;
+  const std::string record_file = !args.record_file.empty() ? args.record_file : graph->record.file;
+  if (!record_file.empty()) {
+    const auto ports = RecordedPorts(*graph, args);
+    if (!ports) return kUsage;
+    navgraph::log::RecorderOptions rec;
+    try {
+      rec.writer.compression = navgraph::log::ParseCompression(
+          !args.compression.empty() ? args.compression : graph->record.compression);
+    } catch (const std::exception& e) {
+      std::cerr << "navgraph: --compression: " << e.what() << "\n";
+      return kUsage;
+    }
+    rec.writer.chunk_size = static_cast<uint64_t>(graph->record.chunk_size);
+    rec.metadata = {{"graph", fs::path(args.graph_file).filename().string()},
+                    {"navgraph_version", NAVGRAPH_VERSION}};
+    if (!args.replay_log.empty()) rec.metadata["replayed_from"] = fs::path(args.replay_log).filename().string();
+    try {
+      if (const auto parent = fs::path(record_file).parent_path(); !parent.empty())
+        fs::create_directories(parent);
+      recorder = std::make_unique<navgraph::log::Recorder>(record_file, *ports, rec);
+    } catch (const std::exception& e) {
+      std::cerr << "navgraph: " << e.what() << "\n";
+      return kOutputFailed;
+    }
+    run.taps = recorder->Taps();
+  }
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  ng::RunOptions run;
-  run.threads = threads;
-  run.profile = profile;
-  run.progress = !quiet && ::isatty(STDERR_FILENO);
-  run.stop_flag = &g_stop_requested;
   ng::Runtime runtime(*graph, run);
+  std::jthread timer;
+  if (args.stop_after_s > 0) {
+    timer = std::jthread([&runtime, s = args.stop_after_s](std::stop_token stop) {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(s);
+      while (!stop.stop_requested() && std::chrono::steady_clock::now() < end)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (!stop.stop_requested()) runtime.RequestStop();
+    });
+  }
   const ng::RunReport report = runtime.Run();
+  if (timer.joinable()) {
+    timer.request_stop();
+    timer.join();
+  }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
   for (const auto& e : report.errors) std::cerr << "navgraph: " << e.ToString() << "\n";
-  if (!quiet) std::cerr << report.stats.ToTable();
+  if (!args.quiet) std::cerr << report.stats.ToTable();
   int code = report.ok ? (report.interrupted ? kInterrupted : kOk) : kRunFailed;
+  if (recorder) {
+    try {
+      recorder->Close();
+      const auto st = recorder->stats();
+      if (!args.quiet)
+        std::cerr << "recorded " << st.messages << " messages (" << st.payload_bytes / 1e6
+                  << " MB) to " << record_file << "\n";
+      if (st.forced > 0)
+        std::cerr << "navgraph: warning: " << st.forced
+                  << " messages were logged before every channel could be merged by time (a "
+                     "silent channel held the merge back); the log order is not reproducible\n";
+    } catch (const std::exception& e) {
+      std::cerr << "navgraph: " << e.what() << "\n";
+      if (code == kOk) code = kOutputFailed;
+    }
+  }
+  const bool profile = args.profile;
+  const bool quiet = args.quiet;
   if (profile) {
     try {
       const fs::path dir = fs::path(out) / "profile";
@@ -130,6 +294,50 @@ int Run(const std::string& file, const std::vector<std::string>& sets, const std
   return code;
 }
 
+// `navgraph info LOG`, in the manner of `mcap info`.
+int Info(const std::string& file) {
+  try {
+    navgraph::log::McapReader reader(file);
+    const auto& st = reader.statistics();
+    const double duration_s =
+        st.message_end_time > st.message_start_time
+            ? static_cast<double>(st.message_end_time - st.message_start_time) * 1e-9
+            : 0.0;
+    std::printf("file:     %s (%.1f MB)\n", file.c_str(),
+                static_cast<double>(fs::file_size(file)) / 1e6);
+    std::printf("library:  %s\n", reader.library().c_str());
+    std::printf("profile:  %s\n", reader.profile().empty() ? "(none)" : reader.profile().c_str());
+    std::printf("messages: %llu\n", static_cast<unsigned long long>(st.message_count));
+    std::printf("duration: %.3f s\n", duration_s);
+    std::printf("start:    %.9f\n", static_cast<double>(st.message_start_time) * 1e-9);
+    std::printf("end:      %.9f\n", static_cast<double>(st.message_end_time) * 1e-9);
+    std::printf("chunks:   %u\n", st.chunk_count);
+    std::printf("channels: %zu\n", reader.channels().size());
+    size_t width = 5;
+    for (const auto& [id, c] : reader.channels()) width = std::max(width, c.topic.size());
+    for (const auto& [id, c] : reader.channels()) {
+      const auto count_it = st.channel_message_counts.find(id);
+      const uint64_t count = count_it == st.channel_message_counts.end() ? 0 : count_it->second;
+      const auto schema = reader.schemas().find(c.schema_id);
+      const std::string schema_name =
+          schema == reader.schemas().end() ? "(no schema)" : schema->second.name;
+      std::printf("  (%u) %-*s %8llu msgs (%8.2f Hz)  : %s [%s]\n", id, static_cast<int>(width),
+                  c.topic.c_str(), static_cast<unsigned long long>(count),
+                  duration_s > 0 ? static_cast<double>(count) / duration_s : 0.0,
+                  schema_name.c_str(), c.message_encoding.c_str());
+    }
+    std::printf("complete: %s\n", reader.complete() ? "yes (summary, footer and CRCs checked)"
+                                                      : "no (read by scanning; see below)");
+    for (const auto& issue : reader.issues())
+      std::printf("  at byte %llu: %s\n", static_cast<unsigned long long>(issue.offset),
+                  issue.what.c_str());
+    return kOk;
+  } catch (const std::exception& e) {
+    std::cerr << "navgraph: " << e.what() << "\n";
+    return kUsage;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,20 +348,53 @@ int main(int argc, char** argv) {
       "Exit codes: 0 ok, 1 run failed, 2 usage, 3 invalid graph, 4 output failed, 130 "
       "interrupted.");
 
-  std::string graph_file, out_dir = "out", format = "dot", kind;
+  std::string graph_file, out_dir = "out", format = "dot", kind, log_file;
   std::vector<std::string> sets, graph_files;
-  int threads = 0;
-  bool profile = false, quiet = false, markdown = false;
+  bool markdown = false;
+  RunArgs args;
 
-  auto* run = app.add_subcommand("run", "Validate and run a graph");
-  run->add_option("graph", graph_file, "Graph YAML file")->required();
-  run->add_option("--set", sets, "Set a graph variable: NAME=VALUE (repeatable)");
-  run->add_option("--out", out_dir, "Output directory, the ${out} variable (default: out)");
-  run->add_option("--threads", threads, "Worker threads (default: all cores)")
+  auto* run = app.add_subcommand("run", "Validate and run a graph, live or on a log");
+  run->add_option("graph", args.graph_file, "Graph YAML file")->required();
+  run->add_option("--set", args.sets, "Set a graph variable: NAME=VALUE (repeatable)");
+  run->add_option("--out", args.out_dir, "Output directory, the ${out} variable (default: out)");
+  run->add_option("--threads", args.threads, "Worker threads (default: all cores)")
       ->check(CLI::Range(0, 1024));
-  run->add_flag("--profile", profile,
+  run->add_flag("--profile", args.profile,
                 "Per-node latency table, OUT/profile/stats.json and trace.json");
-  run->add_flag("-q,--quiet", quiet, "No progress line and no summary table");
+  run->add_flag("-q,--quiet", args.quiet, "No progress line and no summary table");
+  run->add_option("--record", args.record_file,
+                  "Record ports to this MCAP log (default ports: the graph's record.ports, else "
+                  "every source node's outputs)");
+  run->add_option("--record-port", args.record_ports, "Record this NODE.PORT (repeatable)");
+  run->add_option("--compression", args.compression, "Log compression: zstd (default), lz4, none")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}));
+  run->add_option("--replay", args.replay_log,
+                  "Replay this MCAP log: its source nodes become players of the recorded ports");
+  run->add_option("--rate", args.rate, "Replay at K times the recorded rate (default 1)")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--fast", args.fast, "Replay as fast as possible (back-pressure, no drops)");
+  run->add_option("--start", args.start_s, "Skip the first S seconds of the log")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--duration", args.duration_s, "Replay S seconds of the log")
+      ->check(CLI::NonNegativeNumber);
+  run->add_flag("--loop", args.loop, "Replay the log again and again (stop with Ctrl-C)");
+
+  RunArgs rec_args;
+  rec_args.sources_only = true;
+  auto* record = app.add_subcommand(
+      "record", "Run a graph's source nodes (the sensors) alone and record them to MCAP");
+  record->add_option("graph", rec_args.graph_file, "Graph YAML file")->required();
+  record->add_option("-o,--output", rec_args.record_file, "MCAP log to write")->required();
+  record->add_option("--set", rec_args.sets, "Set a graph variable: NAME=VALUE (repeatable)");
+  record->add_option("--compression", rec_args.compression, "zstd (default), lz4, none")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}));
+  record->add_option("--duration", rec_args.stop_after_s,
+                     "Stop after S seconds of wall time (default: until the sources end or Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  record->add_flag("-q,--quiet", rec_args.quiet, "No progress line and no summary table");
+
+  auto* info = app.add_subcommand("info", "Describe an MCAP log: topics, counts, rates, duration");
+  info->add_option("log", log_file, "MCAP file")->required();
 
   auto* validate =
       app.add_subcommand("validate", "Check graphs without running them; prints every error");
@@ -177,7 +418,9 @@ int main(int argc, char** argv) {
     return code == 0 ? kOk : kUsage;
   }
 
-  if (*run) return Run(graph_file, sets, out_dir, threads, profile, quiet, registry);
+  if (*run) return Run(args, registry);
+  if (*record) return Run(rec_args, registry);
+  if (*info) return Info(log_file);
 
   if (*validate) {
     const auto options = MakeLoadOptions(sets, out_dir);

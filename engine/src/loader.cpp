@@ -63,6 +63,12 @@ struct RawNode {
   SourceLocation join_where;
 };
 
+struct RawRecord {
+  SourceLocation where;
+  std::optional<RawValue> file, compression, chunk_size;
+  std::vector<RawValue> ports;
+};
+
 struct RawEdge {
   std::string text;  // "a.p -> b.q"
   std::optional<RawValue> queue, policy;
@@ -292,7 +298,8 @@ class Loader {
       return;
     }
     if (!CheckMap(root, scope, "",
-                  {"navgraph", "description", "vars", "include", "nodes", "edges", "overrides"})) {
+                  {"navgraph", "description", "vars", "include", "nodes", "edges", "overrides",
+                   "record"})) {
       return;
     }
     if (const auto v = root["navgraph"]; v && (!v.IsScalar() || v.Scalar() != "1")) {
@@ -338,6 +345,30 @@ class Loader {
           ReadOverride(kv.first.as<std::string>(), kv.first, kv.second, scope);
       }
     }
+    if (const auto rec = root["record"]) ReadRecord(rec, scope);
+  }
+
+  void ReadRecord(const YAML::Node& n, Scope& scope) {
+    if (include_depth_ > 0) {
+      Error(Where(scope.file, n), "record",
+            "'record' belongs in the top-level graph file, not in an included one");
+      return;
+    }
+    if (!CheckMap(n, scope, "record", {"file", "ports", "compression", "chunk_size"})) return;
+    RawRecord rec;
+    rec.where = Where(scope.file, n);
+    if (auto v = Field(n, "file", scope, "record")) rec.file = v;
+    if (auto v = Field(n, "compression", scope, "record")) rec.compression = v;
+    if (auto v = Field(n, "chunk_size", scope, "record")) rec.chunk_size = v;
+    if (const auto ports = n["ports"]) {
+      if (!ports.IsSequence()) {
+        Error(Where(scope.file, ports), "record.ports", "expected a list of 'node.port'");
+      } else {
+        for (size_t i = 0; i < ports.size(); ++i)
+          rec.ports.push_back(Value(ports[i], scope, "record.ports[" + std::to_string(i) + "]"));
+      }
+    }
+    raw_record_ = std::move(rec);
   }
 
   void LoadInclude(const YAML::Node& n, Scope& scope, const std::filesystem::path& dir,
@@ -376,7 +407,9 @@ class Loader {
     }
     std::filesystem::path p = file.text;
     if (p.is_relative()) p = dir / p;
+    ++include_depth_;
     LoadOne(p, std::move(given), file.where, &path);
+    --include_depth_;
   }
 
   std::optional<RawValue> Field(const YAML::Node& def, const char* key, Scope& scope,
@@ -771,6 +804,66 @@ class Loader {
     }
   }
 
+  void ValidateRecord(const RawRecord& raw) {
+    RecordSpec& rec = result_.graph.record;
+    rec.present = true;
+    rec.where = raw.where;
+    if (raw.file) {
+      if (!raw.file->is_scalar)
+        Error(raw.file->where, "record.file", "expected a file name");
+      else
+        rec.file = raw.file->text;
+    }
+    if (raw.compression) {
+      static const std::vector<std::string> kNames{"none", "zstd", "lz4"};
+      const auto& v = *raw.compression;
+      if (std::find(kNames.begin(), kNames.end(), v.text) == kNames.end())
+        Error(v.where, "record.compression",
+              "'" + v.text + "' is not one of none, zstd, lz4" + Hint(v.text, kNames));
+      else
+        rec.compression = v.text;
+    }
+    if (raw.chunk_size) {
+      ParamSpec q{"chunk_size", ParamType::kInt, "B", int64_t{0}, false, 1024.0, 1e9, {}, ""};
+      if (auto v = Convert(q, *raw.chunk_size, "record.chunk_size"))
+        rec.chunk_size = std::get<int64_t>(*v);
+    }
+    for (size_t i = 0; i < raw.ports.size(); ++i) {
+      const RawValue& v = raw.ports[i];
+      const std::string path = "record.ports[" + std::to_string(i) + "]";
+      const auto ep = v.is_scalar ? ParseEndpoint(v.text) : std::nullopt;
+      if (!ep) {
+        Error(v.where, path, "expected 'node.port', got '" + v.text + "'");
+        continue;
+      }
+      std::vector<std::string> names;
+      for (const auto& n : raw_nodes_) names.push_back(n.name);
+      const NodeSpec* node = result_.graph.FindNode(ep->node);
+      if (!node) {
+        if (!node_index_.count(ep->node))
+          Error(v.where, path, "unknown node '" + ep->node + "'" + Hint(ep->node, names));
+        continue;
+      }
+      std::vector<std::string> outputs;
+      for (const auto& p : node->type->outputs) outputs.push_back(p.name);
+      if (node->type->OutputIndex(ep->port) < 0) {
+        const std::string hint = Hint(ep->port, outputs);
+        Error(v.where, path,
+              "node '" + node->name + "' (" + node->kind + ") has no output port '" + ep->port +
+                  "'" + (hint.empty() ? "; outputs: " + (outputs.empty() ? "none" : Join(outputs)) : hint));
+        continue;
+      }
+      const bool duplicate = std::any_of(rec.ports.begin(), rec.ports.end(), [&](const PortRef& p) {
+        return p.node == ep->node && p.port == ep->port;
+      });
+      if (duplicate) {
+        Error(v.where, path, "'" + v.text + "' is listed twice");
+        continue;
+      }
+      rec.ports.push_back(PortRef{ep->node, ep->port, v.where});
+    }
+  }
+
   void ValidateTopology() {
     auto& g = result_.graph;
     // Required inputs must be connected.
@@ -829,6 +922,7 @@ class Loader {
     }
     for (const auto& raw : raw_nodes_) ValidateNode(raw);
     for (const auto& raw : raw_edges_) ValidateEdge(raw);
+    if (raw_record_) ValidateRecord(*raw_record_);
     if (result_.graph.nodes.size() == raw_nodes_.size()) ValidateTopology();
     std::stable_sort(result_.errors.begin(), result_.errors.end(),
                      [](const Diagnostic& a, const Diagnostic& b) {
@@ -843,6 +937,8 @@ class Loader {
   std::vector<RawNode> raw_nodes_;
   std::map<std::string, size_t> node_index_;
   std::vector<RawEdge> raw_edges_;
+  std::optional<RawRecord> raw_record_;
+  int include_depth_ = 0;
   std::vector<std::filesystem::path> include_stack_;
   std::set<std::string> used_vars_;
 };

@@ -27,6 +27,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <sstream>
 #include <thread>
 
@@ -125,6 +126,9 @@ struct NodeRt {
   std::vector<std::vector<EdgeRt*>> outputs;  // per output port
   bool is_sink = false;
   bool reorder = false;  // parallel: restore pop order before forwarding
+  bool live = false;     // a source in live mode
+  std::function<std::unique_ptr<SourceNode>()> replacement;  // replaces make_source
+  std::vector<std::vector<const PortTap*>> taps;             // per output port
 
   // Input queue.
   std::mutex queue_mu;
@@ -175,9 +179,28 @@ class Runtime::Impl {
       n->spec = &spec;
       n->index = static_cast<int>(nodes_.size());
       n->outputs.resize(spec.type->outputs.size());
+      n->taps.resize(spec.type->outputs.size());
       n->reorder = spec.concurrency == Concurrency::kParallel;
+      n->live = spec.type->is_source() && spec.type->source_mode == SourceMode::kLive;
       by_name[spec.name] = n.get();
       nodes_.push_back(std::move(n));
+    }
+    for (const auto& [name, make] : options_.replace_sources) {
+      auto it = by_name.find(name);
+      if (it == by_name.end() || !it->second->spec->type->is_source())
+        throw std::invalid_argument("cannot replace '" + name + "': the graph has no source node of that name");
+      it->second->replacement = make;
+      it->second->live = false;
+    }
+    for (const auto& tap : options_.taps) {
+      auto it = by_name.find(tap.node);
+      if (it == by_name.end())
+        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': no node '" + tap.node + "'");
+      const int port = it->second->spec->type->OutputIndex(tap.port);
+      if (port < 0)
+        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': " + it->second->spec->kind +
+                                    " has no output '" + tap.port + "'");
+      it->second->taps[port].push_back(&tap);
     }
     for (const auto& e : graph_.edges) {
       auto edge = std::make_unique<EdgeRt>();
@@ -234,7 +257,7 @@ class Runtime::Impl {
           }
         }
       }
-      const bool live = n->spec->type->source_mode == SourceMode::kLive;
+      const bool live = n->live;
       size_t capacity = 1;
       for (EdgeRt* e : watched) {
         if (e->policy == QueuePolicy::kBlock) n->watched_edges.push_back(e);
@@ -263,12 +286,25 @@ class Runtime::Impl {
 
   // ---- called from node bodies and source threads --------------------------------
 
+  // A source's taps see its messages as emitted (SourceEmitter), everyone else's here.
   void Forward(NodeRt& from, std::vector<Emission>& emissions) {
     for (auto& em : emissions) {
+      if (!from.source) Tap(from, em.port, em.message);
       from.emitted.fetch_add(1, std::memory_order_relaxed);
       const auto& edges = from.outputs[em.port];
       for (size_t i = 0; i < edges.size(); ++i)
         Push(*edges[i], em, em.hop_flow_base ? em.hop_flow_base + i : 0);
+    }
+  }
+
+  void Tap(NodeRt& from, int port, const TypedMessage& message) {
+    for (const PortTap* tap : from.taps[port]) {
+      try {
+        tap->on_message(message);
+      } catch (...) {
+        Fail(from, "record", message.message->header.stamp_ns,
+             "tap on port '" + tap->port + "': " + CurrentExceptionMessage(), true);
+      }
     }
   }
 
@@ -459,6 +495,7 @@ class Runtime::Impl::SourceEmitter : public Emitter {
   SourceEmitter(Impl& impl, NodeRt& n) : impl_(impl), n_(n) {}
   void EmitTyped(int port, TypedMessage message) override {
     BodyContext::CheckOutput(*n_.spec, port, message);
+    impl_.Tap(n_, port, message);
     const int64_t stamp = message.message->header.stamp_ns;
     const uint64_t seq = message.message->header.seq;
     Emission em{port, std::move(message), Origin{impl_.next_flow_.fetch_add(1), WallNs()}};
@@ -480,7 +517,7 @@ class Runtime::Impl::SourceEmitter : public Emitter {
     impl_.source_messages_.fetch_add(1, std::memory_order_relaxed);
     StoreMin(impl_.first_stamp_, stamp);
     StoreMax(impl_.last_stamp_, stamp);
-    if (n_.spec->type->source_mode == SourceMode::kLive) {
+    if (n_.live) {
       uint64_t drops = 0;
       {
         std::lock_guard lock(n_.live_mu);
@@ -556,6 +593,16 @@ void Runtime::Impl::CloseNode(NodeRt& n) {
     Fail(n, "close", -1, CurrentExceptionMessage(), true);
   }
   Drain();
+  for (const auto& port : n.taps) {
+    for (const PortTap* tap : port) {
+      if (!tap->on_end) continue;
+      try {
+        tap->on_end();
+      } catch (...) {
+        Fail(n, "record", -1, "tap on port '" + tap->port + "': " + CurrentExceptionMessage(), true);
+      }
+    }
+  }
 }
 
 void Runtime::Impl::ProcessSet(NodeRt& n, JoinedSet& set, int port, std::vector<Emission>& out) {
@@ -785,7 +832,7 @@ RunReport Runtime::Impl::Run() {
   for (NodeRt* n : topo_order_) {
     try {
       if (n->spec->type->is_source()) {
-        n->source = n->spec->type->make_source(n->spec->params);
+        n->source = n->replacement ? n->replacement() : n->spec->type->make_source(n->spec->params);
         n->source->Open();
       } else {
         n->node = n->spec->type->make_node(n->spec->params);

@@ -65,10 +65,30 @@ struct EdgeSpec {
   }
 };
 
+// An output port named in a graph file, e.g. by `record:`.
+struct PortRef {
+  std::string node, port;
+  SourceLocation where;
+  std::string ToString() const { return node + "." + port; }
+};
+
+// `record:` — log ports of the running graph to an MCAP file (the CLI's --record FILE
+// takes precedence over `file`). Without `ports`, every output of every source node is
+// recorded: the sensor streams, from which a replay rebuilds everything else.
+struct RecordSpec {
+  bool present = false;
+  std::string file;            // "" = only with --record
+  std::vector<PortRef> ports;  // validated: existing output ports
+  std::string compression = "zstd";  // none | zstd | lz4
+  int64_t chunk_size = 4 << 20;      // [bytes], uncompressed
+  SourceLocation where;
+};
+
 struct GraphSpec {
   std::string file;  // the top-level file
   std::vector<NodeSpec> nodes;
   std::vector<EdgeSpec> edges;
+  RecordSpec record;
 
   const NodeSpec* FindNode(const std::string& name) const;
 };

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +16,16 @@
 
 namespace navgraph::engine {
 
+// Sees every message one output port sends, in the order the port sends them (one call
+// at a time per port), before any consumer does; a source's port is seen as emitted,
+// before a live source's drops. Record taps are how a running graph is logged.
+struct PortTap {
+  std::string node;
+  std::string port;
+  std::function<void(const TypedMessage&)> on_message;
+  std::function<void()> on_end;  // optional: the node closed, the port sends no more
+};
+
 struct RunOptions {
   int threads = 0;        // worker threads; 0 = all cores
   bool profile = false;   // collect latencies and a trace
@@ -21,6 +33,13 @@ struct RunOptions {
   // Set from outside (e.g. a signal handler) to request a clean stop; polled.
   const std::atomic<bool>* stop_flag = nullptr;
   size_t max_trace_events = 2'000'000;  // the trace keeps the first N events
+  // Taps on output ports; an unknown node or port makes the Runtime constructor throw
+  // std::invalid_argument. A tap that throws fails the run (phase "record").
+  std::vector<PortTap> taps;
+  // Source nodes run with another implementation, by node name: a log player stands in
+  // for a driver in replay. They run in replay mode (back-pressure, never a drop)
+  // whatever their type's mode. An unknown name makes the constructor throw.
+  std::map<std::string, std::function<std::unique_ptr<SourceNode>()>> replace_sources;
 };
 
 // A node failure as reported to the user.

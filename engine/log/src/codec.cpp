@@ -1,0 +1,611 @@
+#include "navgraph/log/codec.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstddef>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+namespace navgraph::log {
+namespace {
+
+using nlohmann::json;
+
+// ---- helpers -------------------------------------------------------------------------
+
+constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+std::string Base64Encode(const uint8_t* data, size_t size) {
+  std::string out;
+  out.reserve((size + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 3 <= size; i += 3) {
+    const uint32_t v = (uint32_t{data[i]} << 16) | (uint32_t{data[i + 1]} << 8) | data[i + 2];
+    out += kBase64[v >> 18];
+    out += kBase64[(v >> 12) & 63];
+    out += kBase64[(v >> 6) & 63];
+    out += kBase64[v & 63];
+  }
+  if (i < size) {
+    uint32_t v = uint32_t{data[i]} << 16;
+    if (i + 1 < size) v |= uint32_t{data[i + 1]} << 8;
+    out += kBase64[v >> 18];
+    out += kBase64[(v >> 12) & 63];
+    out += i + 1 < size ? kBase64[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::vector<uint8_t> Base64Decode(std::string_view text, const char* field) {
+  static const std::array<int8_t, 256> table = [] {
+    std::array<int8_t, 256> t{};
+    t.fill(-1);
+    for (int i = 0; i < 64; ++i) t[static_cast<uint8_t>(kBase64[i])] = static_cast<int8_t>(i);
+    return t;
+  }();
+  if (text.size() % 4 != 0)
+    throw DecodeError(std::string(field) + ": base64 length " + std::to_string(text.size()) +
+                      " is not a multiple of 4");
+  std::vector<uint8_t> out;
+  out.reserve(text.size() / 4 * 3);
+  for (size_t i = 0; i < text.size(); i += 4) {
+    int v[4];
+    int pad = 0;
+    for (int k = 0; k < 4; ++k) {
+      const char c = text[i + k];
+      if (c == '=' && i + 4 == text.size() && k >= 2) {
+        v[k] = 0;
+        ++pad;
+        continue;
+      }
+      v[k] = table[static_cast<uint8_t>(c)];
+      if (v[k] < 0 || pad > 0)
+        throw DecodeError(std::string(field) + ": invalid base64 at character " +
+                          std::to_string(i + k));
+    }
+    const uint32_t w = (v[0] << 18) | (v[1] << 12) | (v[2] << 6) | v[3];
+    out.push_back(static_cast<uint8_t>(w >> 16));
+    if (pad < 2) out.push_back(static_cast<uint8_t>(w >> 8));
+    if (pad < 1) out.push_back(static_cast<uint8_t>(w));
+  }
+  return out;
+}
+
+json Time(int64_t ns) {
+  int64_t sec = ns / 1'000'000'000;
+  int64_t nsec = ns % 1'000'000'000;
+  if (nsec < 0) {
+    nsec += 1'000'000'000;
+    --sec;
+  }
+  return {{"sec", sec}, {"nsec", nsec}};
+}
+
+int64_t TimeNs(const json& t) {
+  return t.at("sec").get<int64_t>() * 1'000'000'000 + t.at("nsec").get<int64_t>();
+}
+
+json Vec3(const std::array<double, 3>& v) { return {{"x", v[0]}, {"y", v[1]}, {"z", v[2]}}; }
+
+json PoseJson(const msgs::Pose& p) {
+  const auto& q = p.orientation;  // w x y z
+  return {{"position", Vec3(p.position)},
+          {"orientation", {{"x", q[1]}, {"y", q[2]}, {"z", q[3]}, {"w", q[0]}}}};
+}
+
+msgs::Pose PoseFrom(const json& j) {
+  msgs::Pose p;
+  const json& t = j.at("position");
+  p.position = {t.at("x").get<double>(), t.at("y").get<double>(), t.at("z").get<double>()};
+  const json& q = j.at("orientation");
+  p.orientation = {q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
+                   q.at("z").get<double>()};
+  return p;
+}
+
+json IdentityPose() { return PoseJson(msgs::Pose{}); }
+
+void HeaderJson(const msgs::Header& h, json& j) {
+  j["timestamp"] = Time(h.stamp_ns);
+  j["frame_id"] = h.frame_id;
+}
+
+void HeaderFrom(const json& j, msgs::Header& h) {
+  h.stamp_ns = TimeNs(j.at("timestamp"));
+  h.frame_id = j.at("frame_id").get<std::string>();
+}
+
+void Append(const json& j, std::vector<uint8_t>& out) {
+  const std::string text = j.dump();
+  out.insert(out.end(), text.begin(), text.end());
+}
+
+json Parse(std::span<const uint8_t> data) {
+  json j = json::parse(data.begin(), data.end(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw DecodeError("not a JSON object");
+  return j;
+}
+
+// JSON Schema texts. The Foxglove ones follow the published foxglove.* schemas (field
+// names and types); "navgraph" properties are ours and ignored by Foxglove.
+const char* const kTimeSchema =
+    R"({"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}})";
+const char* const kVec3Schema =
+    R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}})";
+const char* const kQuatSchema =
+    R"({"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}})";
+
+std::string PoseSchema() {
+  return std::string(R"({"type":"object","properties":{"position":)") + kVec3Schema +
+         R"(,"orientation":)" + kQuatSchema + "}}";
+}
+
+std::string PackedFieldsSchema() {
+  return R"({"type":"array","items":{"type":"object","properties":{"name":{"type":"string"},"offset":{"type":"integer","minimum":0},"type":{"type":"integer","minimum":0,"maximum":8}}}})";
+}
+
+std::string ObjectSchema(const std::string& title, const std::string& properties) {
+  return R"({"title":")" + title + R"(","type":"object","properties":{"timestamp":)" +
+         kTimeSchema + R"(,"frame_id":{"type":"string"})" + (properties.empty() ? "" : ",") +
+         properties + "}}";
+}
+
+// ---- the codecs ------------------------------------------------------------------------
+
+template <class T>
+class JsonCodec : public MessageCodec {
+ public:
+  const engine::MessageType& type() const override { return engine::TypeOf<T>(); }
+  std::string_view schema_encoding() const override { return "jsonschema"; }
+  std::string_view message_encoding() const override { return "json"; }
+  void Encode(const msgs::Message& message, std::vector<uint8_t>& out) const override {
+    const auto& m = static_cast<const T&>(message);
+    json j;
+    HeaderJson(m.header, j);
+    ToJson(m, j);
+    Append(j, out);
+  }
+  std::shared_ptr<msgs::Message> Decode(std::span<const uint8_t> data) const override {
+    const json j = Parse(data);
+    auto m = std::make_shared<T>();
+    try {
+      HeaderFrom(j, m->header);
+      FromJson(j, *m);
+    } catch (const json::exception& e) {
+      throw DecodeError(std::string(schema_name()) + ": " + e.what());
+    }
+    return m;
+  }
+
+ protected:
+  virtual void ToJson(const T& m, json& j) const = 0;
+  virtual void FromJson(const json& j, T& m) const = 0;
+};
+
+// foxglove.PointCloud: the points as they are in memory (24-byte stride, little-endian),
+// so the round trip is exact.
+class PointCloudCodec final : public JsonCodec<msgs::PointCloud> {
+ public:
+  std::string_view schema_name() const override { return "foxglove.PointCloud"; }
+  std::string schema_data() const override {
+    return ObjectSchema("foxglove.PointCloud",
+                        R"("pose":)" + PoseSchema() +
+                            R"(,"point_stride":{"type":"integer","minimum":0},"fields":)" +
+                            PackedFieldsSchema() +
+                            R"(,"data":{"type":"string","contentEncoding":"base64"})");
+  }
+
+ protected:
+  // foxglove.PackedElementField.NumericType
+  static constexpr int kUint16 = 3, kFloat32 = 7;
+  void ToJson(const msgs::PointCloud& m, json& j) const override {
+    j["pose"] = IdentityPose();
+    j["point_stride"] = sizeof(msgs::Point);
+    j["fields"] = json::array({
+        {{"name", "x"}, {"offset", offsetof(msgs::Point, x)}, {"type", kFloat32}},
+        {{"name", "y"}, {"offset", offsetof(msgs::Point, y)}, {"type", kFloat32}},
+        {{"name", "z"}, {"offset", offsetof(msgs::Point, z)}, {"type", kFloat32}},
+        {{"name", "intensity"}, {"offset", offsetof(msgs::Point, intensity)}, {"type", kFloat32}},
+        {{"name", "time"}, {"offset", offsetof(msgs::Point, time)}, {"type", kFloat32}},
+        {{"name", "ring"}, {"offset", offsetof(msgs::Point, ring)}, {"type", kUint16}},
+        {{"name", "label"}, {"offset", offsetof(msgs::Point, label)}, {"type", kUint16}},
+    });
+    j["data"] = Base64Encode(reinterpret_cast<const uint8_t*>(m.points.data()),
+                             m.points.size() * sizeof(msgs::Point));
+  }
+  void FromJson(const json& j, msgs::PointCloud& m) const override {
+    if (j.at("point_stride").get<size_t>() != sizeof(msgs::Point))
+      throw DecodeError("foxglove.PointCloud: point_stride " + j.at("point_stride").dump() +
+                        " is not navgraph's 24-byte point");
+    const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
+    if (bytes.size() % sizeof(msgs::Point) != 0)
+      throw DecodeError("foxglove.PointCloud: " + std::to_string(bytes.size()) +
+                        " data bytes are not a whole number of points");
+    m.points.resize(bytes.size() / sizeof(msgs::Point));
+    if (!bytes.empty()) std::memcpy(m.points.data(), bytes.data(), bytes.size());
+  }
+};
+
+class ImuCodec final : public JsonCodec<msgs::Imu> {
+ public:
+  std::string_view schema_name() const override { return "navgraph.Imu"; }
+  std::string schema_data() const override {
+    return ObjectSchema("navgraph.Imu", std::string(R"("angular_velocity":)") + kVec3Schema +
+                                            R"(,"linear_acceleration":)" + kVec3Schema +
+                                            R"(,"orientation":)" + kQuatSchema +
+                                            R"(,"has_orientation":{"type":"boolean"})");
+  }
+
+ protected:
+  void ToJson(const msgs::Imu& m, json& j) const override {
+    j["angular_velocity"] = Vec3(m.angular_velocity);
+    j["linear_acceleration"] = Vec3(m.linear_acceleration);
+    const auto& q = m.orientation;
+    j["orientation"] = {{"x", q[1]}, {"y", q[2]}, {"z", q[3]}, {"w", q[0]}};
+    j["has_orientation"] = m.has_orientation;
+  }
+  void FromJson(const json& j, msgs::Imu& m) const override {
+    auto vec = [&](const char* key) {
+      const json& v = j.at(key);
+      return std::array<double, 3>{v.at("x").get<double>(), v.at("y").get<double>(),
+                                   v.at("z").get<double>()};
+    };
+    m.angular_velocity = vec("angular_velocity");
+    m.linear_acceleration = vec("linear_acceleration");
+    const json& q = j.at("orientation");
+    m.orientation = {q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
+                     q.at("z").get<double>()};
+    m.has_orientation = j.at("has_orientation").get<bool>();
+  }
+};
+
+class WheelOdometryCodec final : public JsonCodec<msgs::WheelOdometry> {
+ public:
+  std::string_view schema_name() const override { return "navgraph.WheelOdometry"; }
+  std::string schema_data() const override {
+    return ObjectSchema("navgraph.WheelOdometry",
+                        R"("left_ticks":{"type":"integer"},"right_ticks":{"type":"integer"},)"
+                        R"("left_speed":{"type":"number"},"right_speed":{"type":"number"})");
+  }
+
+ protected:
+  void ToJson(const msgs::WheelOdometry& m, json& j) const override {
+    j["left_ticks"] = m.left_ticks;
+    j["right_ticks"] = m.right_ticks;
+    j["left_speed"] = m.left_speed;
+    j["right_speed"] = m.right_speed;
+  }
+  void FromJson(const json& j, msgs::WheelOdometry& m) const override {
+    m.left_ticks = j.at("left_ticks").get<int64_t>();
+    m.right_ticks = j.at("right_ticks").get<int64_t>();
+    m.left_speed = j.at("left_speed").get<double>();
+    m.right_speed = j.at("right_speed").get<double>();
+  }
+};
+
+// foxglove.LocationFix, with the NMEA quality fields beside it.
+class GnssFixCodec final : public JsonCodec<msgs::GnssFix> {
+ public:
+  std::string_view schema_name() const override { return "foxglove.LocationFix"; }
+  std::string schema_data() const override {
+    return ObjectSchema(
+        "foxglove.LocationFix",
+        R"("latitude":{"type":"number"},"longitude":{"type":"number"},"altitude":{"type":"number"},)"
+        R"("position_covariance":{"type":"array","items":{"type":"number"},"minItems":9,"maxItems":9},)"
+        R"("position_covariance_type":{"type":"integer","minimum":0,"maximum":3},)"
+        R"("navgraph":{"type":"object","properties":{"hdop":{"type":"number"},"satellites":{"type":"integer"},)"
+        R"("status":{"type":"integer"},"has_velocity":{"type":"boolean"},"speed":{"type":"number"},"course":{"type":"number"}}})");
+  }
+
+ protected:
+  void ToJson(const msgs::GnssFix& m, json& j) const override {
+    j["latitude"] = m.latitude;
+    j["longitude"] = m.longitude;
+    j["altitude"] = m.altitude;
+    j["position_covariance"] = json::array({0, 0, 0, 0, 0, 0, 0, 0, 0});
+    j["position_covariance_type"] = 0;  // UNKNOWN: NMEA gives HDOP, not a covariance
+    j["navgraph"] = {{"hdop", m.hdop},
+                     {"satellites", m.satellites},
+                     {"status", static_cast<int>(m.status)},
+                     {"has_velocity", m.has_velocity},
+                     {"speed", m.speed},
+                     {"course", m.course}};
+  }
+  void FromJson(const json& j, msgs::GnssFix& m) const override {
+    m.latitude = j.at("latitude").get<double>();
+    m.longitude = j.at("longitude").get<double>();
+    m.altitude = j.at("altitude").get<double>();
+    const json& n = j.at("navgraph");
+    m.hdop = n.at("hdop").get<double>();
+    m.satellites = n.at("satellites").get<uint8_t>();
+    m.status = static_cast<msgs::GnssFix::Status>(n.at("status").get<uint8_t>());
+    m.has_velocity = n.at("has_velocity").get<bool>();
+    m.speed = n.at("speed").get<double>();
+    m.course = n.at("course").get<double>();
+  }
+};
+
+// foxglove.PoseInFrame, with the covariance beside it.
+class PoseStampedCodec final : public JsonCodec<msgs::PoseStamped> {
+ public:
+  std::string_view schema_name() const override { return "foxglove.PoseInFrame"; }
+  std::string schema_data() const override {
+    return ObjectSchema("foxglove.PoseInFrame",
+                        R"("pose":)" + PoseSchema() +
+                            R"(,"navgraph":{"type":"object","properties":{"covariance":{"type":"array","items":{"type":"number"},"minItems":36,"maxItems":36}}})");
+  }
+
+ protected:
+  void ToJson(const msgs::PoseStamped& m, json& j) const override {
+    j["pose"] = PoseJson(m.pose);
+    j["navgraph"] = {{"covariance", m.covariance}};
+  }
+  void FromJson(const json& j, msgs::PoseStamped& m) const override {
+    m.pose = PoseFrom(j.at("pose"));
+    const json& c = j.at("navgraph").at("covariance");
+    if (!c.is_array() || c.size() != m.covariance.size())
+      throw DecodeError("foxglove.PoseInFrame: navgraph.covariance must hold 36 numbers");
+    for (size_t i = 0; i < m.covariance.size(); ++i) m.covariance[i] = c[i].get<double>();
+  }
+};
+
+// foxglove.PosesInFrame, with the per-pose stamps beside it.
+class PathCodec final : public JsonCodec<msgs::Path> {
+ public:
+  std::string_view schema_name() const override { return "foxglove.PosesInFrame"; }
+  std::string schema_data() const override {
+    return ObjectSchema("foxglove.PosesInFrame",
+                        R"("poses":{"type":"array","items":)" + PoseSchema() +
+                            R"(},"navgraph":{"type":"object","properties":{"stamps_ns":{"type":"array","items":{"type":"integer"}}}})");
+  }
+
+ protected:
+  void ToJson(const msgs::Path& m, json& j) const override {
+    json poses = json::array();
+    for (const auto& p : m.poses) poses.push_back(PoseJson(p));
+    j["poses"] = std::move(poses);
+    j["navgraph"] = {{"stamps_ns", m.stamps_ns}};
+  }
+  void FromJson(const json& j, msgs::Path& m) const override {
+    for (const auto& p : j.at("poses")) m.poses.push_back(PoseFrom(p));
+    m.stamps_ns = j.at("navgraph").at("stamps_ns").get<std::vector<int64_t>>();
+  }
+};
+
+// foxglove.SceneUpdate: one cube per detection (red for people), and the detections
+// themselves beside it.
+class DetectionsCodec final : public MessageCodec {
+ public:
+  const engine::MessageType& type() const override { return engine::TypeOf<msgs::Detections>(); }
+  std::string_view schema_name() const override { return "foxglove.SceneUpdate"; }
+  std::string_view schema_encoding() const override { return "jsonschema"; }
+  std::string_view message_encoding() const override { return "json"; }
+  std::string schema_data() const override {
+    return std::string(R"({"title":"foxglove.SceneUpdate","type":"object","properties":{)")
+           + R"("deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{)"
+           + R"("timestamp":)" + kTimeSchema +
+           R"(,"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":)" + kTimeSchema +
+           R"(,"frame_locked":{"type":"boolean"},"cubes":{"type":"array","items":{"type":"object","properties":{"pose":)" +
+           PoseSchema() + R"(,"size":)" + kVec3Schema +
+           R"(,"color":{"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}}}}}}}}},)"
+           R"("navgraph":{"type":"object","properties":{"timestamp":)" +
+           kTimeSchema + R"(,"frame_id":{"type":"string"},"detections":{"type":"array"}}}}})";
+  }
+  void Encode(const msgs::Message& message, std::vector<uint8_t>& out) const override {
+    const auto& m = static_cast<const msgs::Detections&>(message);
+    json entities = json::array();
+    json detections = json::array();
+    for (const auto& d : m.detections) {
+      const bool person = d.label == static_cast<uint16_t>(msgs::PointLabel::kPedestrian);
+      msgs::Pose pose;
+      pose.position = {d.centroid[0], d.centroid[1], d.centroid[2]};
+      entities.push_back(
+          {{"timestamp", Time(m.header.stamp_ns)},
+           {"frame_id", m.header.frame_id},
+           {"id", std::to_string(d.id)},
+           {"lifetime", Time(0)},
+           {"frame_locked", false},
+           {"metadata", json::array()},
+           {"cubes",
+            json::array({{{"pose", PoseJson(pose)},
+                          {"size", {{"x", d.size[0]}, {"y", d.size[1]}, {"z", d.size[2]}}},
+                          {"color",
+                           {{"r", person ? 1.0 : 0.2},
+                            {"g", person ? 0.1 : 0.6},
+                            {"b", person ? 0.1 : 1.0},
+                            {"a", 0.5}}}}})}});
+      detections.push_back({{"id", d.id},
+                            {"centroid", d.centroid},
+                            {"size", d.size},
+                            {"velocity", d.velocity},
+                            {"score", d.score},
+                            {"label", d.label},
+                            {"point_indices", d.point_indices}});
+    }
+    // A SceneUpdate has no header of its own: the message's is kept beside it.
+    json j = {{"deletions", json::array()},
+              {"entities", std::move(entities)},
+              {"navgraph",
+               {{"timestamp", Time(m.header.stamp_ns)},
+                {"frame_id", m.header.frame_id},
+                {"detections", std::move(detections)}}}};
+    Append(j, out);
+  }
+  std::shared_ptr<msgs::Message> Decode(std::span<const uint8_t> data) const override {
+    const json j = Parse(data);
+    auto m = std::make_shared<msgs::Detections>();
+    try {
+      const json& n = j.at("navgraph");
+      HeaderFrom(n, m->header);
+      for (const auto& d : n.at("detections")) {
+        msgs::Detection det;
+        det.id = d.at("id").get<uint32_t>();
+        det.centroid = d.at("centroid").get<std::array<float, 3>>();
+        det.size = d.at("size").get<std::array<float, 3>>();
+        det.velocity = d.at("velocity").get<std::array<float, 3>>();
+        det.score = d.at("score").get<float>();
+        det.label = d.at("label").get<uint16_t>();
+        det.point_indices = d.at("point_indices").get<std::vector<uint32_t>>();
+        m->detections.push_back(std::move(det));
+      }
+    } catch (const json::exception& e) {
+      throw DecodeError(std::string("foxglove.SceneUpdate: ") + e.what());
+    }
+    return m;
+  }
+};
+
+// foxglove.Grid of one FLOAT32 field "occupancy", row-major from cell (0,0).
+class GridCodec final : public JsonCodec<msgs::Grid2D> {
+ public:
+  std::string_view schema_name() const override { return "foxglove.Grid"; }
+  std::string schema_data() const override {
+    return ObjectSchema("foxglove.Grid", R"("pose":)" + PoseSchema() +
+                                             R"(,"column_count":{"type":"integer","minimum":0},)"
+                                             R"("cell_size":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},)"
+                                             R"("row_stride":{"type":"integer","minimum":0},"cell_stride":{"type":"integer","minimum":0},"fields":)" +
+                                             PackedFieldsSchema() +
+                                             R"(,"data":{"type":"string","contentEncoding":"base64"})");
+  }
+
+ protected:
+  void ToJson(const msgs::Grid2D& m, json& j) const override {
+    msgs::Pose pose;
+    pose.position = {m.origin[0], m.origin[1], 0.0};
+    j["pose"] = PoseJson(pose);
+    j["column_count"] = m.width;
+    j["cell_size"] = {{"x", m.resolution}, {"y", m.resolution}};
+    j["row_stride"] = m.width * sizeof(float);
+    j["cell_stride"] = sizeof(float);
+    j["fields"] = json::array({{{"name", "occupancy"}, {"offset", 0}, {"type", 7}}});
+    j["data"] = Base64Encode(reinterpret_cast<const uint8_t*>(m.cells.data()),
+                             m.cells.size() * sizeof(float));
+  }
+  void FromJson(const json& j, msgs::Grid2D& m) const override {
+    const json& t = j.at("pose").at("position");
+    m.origin = {t.at("x").get<double>(), t.at("y").get<double>()};
+    m.width = j.at("column_count").get<uint32_t>();
+    m.resolution = j.at("cell_size").at("x").get<float>();
+    const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
+    const size_t row = size_t{m.width} * sizeof(float);
+    if (j.at("cell_stride").get<size_t>() != sizeof(float) ||
+        j.at("row_stride").get<size_t>() != row || (row == 0 && !bytes.empty()) ||
+        (row != 0 && bytes.size() % row != 0))
+      throw DecodeError("foxglove.Grid: not a grid of " + std::to_string(m.width) +
+                        " float cells per row (" + std::to_string(bytes.size()) + " data bytes)");
+    m.height = row == 0 ? 0 : static_cast<uint32_t>(bytes.size() / row);
+    m.cells.resize(bytes.size() / sizeof(float));
+    if (!bytes.empty()) std::memcpy(m.cells.data(), bytes.data(), bytes.size());
+  }
+};
+
+// A datagram byte for byte, little-endian:
+//   u8 version (1) | i64 stamp_ns | u32 source_address | u16 source_port |
+//   u16 destination_port | u16 frame_id length | frame_id | payload (the rest)
+class RawPacketCodec final : public MessageCodec {
+ public:
+  const engine::MessageType& type() const override { return engine::TypeOf<msgs::RawPacket>(); }
+  std::string_view schema_name() const override { return "navgraph.RawPacket"; }
+  std::string_view schema_encoding() const override { return "navgraph.binary"; }
+  std::string schema_data() const override {
+    return "u8 version=1 | i64 stamp_ns | u32 source_address | u16 source_port | "
+           "u16 destination_port | u16 frame_id_length | frame_id | payload bytes (the "
+           "rest); little-endian";
+  }
+  std::string_view message_encoding() const override { return "navgraph.raw"; }
+
+  void Encode(const msgs::Message& message, std::vector<uint8_t>& out) const override {
+    const auto& m = static_cast<const msgs::RawPacket&>(message);
+    const size_t frame = std::min<size_t>(m.header.frame_id.size(), 0xffff);
+    const size_t start = out.size();
+    out.resize(start + kFixed + frame + m.data.size());
+    uint8_t* p = out.data() + start;
+    *p++ = 1;
+    p = Put(p, m.header.stamp_ns);
+    p = Put(p, m.source_address);
+    p = Put(p, m.source_port);
+    p = Put(p, m.destination_port);
+    p = Put(p, static_cast<uint16_t>(frame));
+    std::memcpy(p, m.header.frame_id.data(), frame);
+    if (!m.data.empty()) std::memcpy(p + frame, m.data.data(), m.data.size());
+  }
+  std::shared_ptr<msgs::Message> Decode(std::span<const uint8_t> data) const override {
+    if (data.size() < kFixed)
+      throw DecodeError("navgraph.RawPacket: " + std::to_string(data.size()) +
+                        " bytes, shorter than its " + std::to_string(kFixed) + "-byte header");
+    if (data[0] != 1)
+      throw DecodeError("navgraph.RawPacket: unknown version " + std::to_string(data[0]));
+    auto m = std::make_shared<msgs::RawPacket>();
+    const uint8_t* p = data.data() + 1;
+    p = Get(p, m->header.stamp_ns);
+    p = Get(p, m->source_address);
+    p = Get(p, m->source_port);
+    p = Get(p, m->destination_port);
+    uint16_t frame = 0;
+    p = Get(p, frame);
+    if (kFixed + frame > data.size())
+      throw DecodeError("navgraph.RawPacket: frame_id of " + std::to_string(frame) +
+                        " bytes runs past the end of the message");
+    m->header.frame_id.assign(reinterpret_cast<const char*>(p), frame);
+    m->data.assign(p + frame, data.data() + data.size());
+    return m;
+  }
+
+ private:
+  static constexpr size_t kFixed = 1 + 8 + 4 + 2 + 2 + 2;
+  template <class T>
+  static uint8_t* Put(uint8_t* p, T v) {
+    static_assert(std::endian::native == std::endian::little, "little-endian host assumed");
+    std::memcpy(p, &v, sizeof v);
+    return p + sizeof v;
+  }
+  template <class T>
+  static const uint8_t* Get(const uint8_t* p, T& v) {
+    std::memcpy(&v, p, sizeof v);
+    return p + sizeof v;
+  }
+};
+
+const std::vector<std::unique_ptr<MessageCodec>>& Codecs() {
+  static const auto* codecs = [] {
+    auto* v = new std::vector<std::unique_ptr<MessageCodec>>();
+    v->push_back(std::make_unique<RawPacketCodec>());
+    v->push_back(std::make_unique<PointCloudCodec>());
+    v->push_back(std::make_unique<ImuCodec>());
+    v->push_back(std::make_unique<WheelOdometryCodec>());
+    v->push_back(std::make_unique<GnssFixCodec>());
+    v->push_back(std::make_unique<PoseStampedCodec>());
+    v->push_back(std::make_unique<PathCodec>());
+    v->push_back(std::make_unique<DetectionsCodec>());
+    v->push_back(std::make_unique<GridCodec>());
+    return v;
+  }();
+  return *codecs;
+}
+
+}  // namespace
+
+const MessageCodec* FindCodec(const engine::MessageType& type) {
+  for (const auto& c : Codecs()) {
+    if (&c->type() == &type) return c.get();
+  }
+  return nullptr;
+}
+
+const MessageCodec* FindCodec(std::string_view schema_name, std::string_view message_encoding) {
+  for (const auto& c : Codecs()) {
+    if (c->schema_name() == schema_name && c->message_encoding() == message_encoding)
+      return c.get();
+  }
+  return nullptr;
+}
+
+std::vector<const MessageCodec*> AllCodecs() {
+  std::vector<const MessageCodec*> out;
+  for (const auto& c : Codecs()) out.push_back(c.get());
+  return out;
+}
+
+}  // namespace navgraph::log
