@@ -474,5 +474,53 @@ TEST_F(LoaderTest, OddYamlShapesAreErrorsNotCrashes) {
   }
 }
 
+TEST_F(LoaderTest, RecordSectionIsValidated) {
+  LoadResult r = Load(std::string(kValid) + R"(
+record:
+  file: "${out}/run.mcap"
+  ports: [src.out]
+  compression: lz4
+  chunk_size: 65536
+)",
+                      LoadOptions{{{"out", "/tmp/o"}}});
+  ASSERT_TRUE(r.ok()) << Dump(r);
+  const RecordSpec& rec = r.graph.record;
+  EXPECT_TRUE(rec.present);
+  EXPECT_EQ(rec.file, "/tmp/o/run.mcap");
+  ASSERT_EQ(rec.ports.size(), 1u);
+  EXPECT_EQ(rec.ports[0].ToString(), "src.out");
+  EXPECT_EQ(rec.compression, "lz4");
+  EXPECT_EQ(rec.chunk_size, 65536);
+  EXPECT_FALSE(Load(kValid).graph.record.present);
+}
+
+TEST_F(LoaderTest, RecordSectionErrorsNameTheEntry) {
+  LoadResult r = Load(std::string(kValid) + R"(
+record:
+  ports: [src.ot, nosuch.out, src.out, src.out, badly]
+  compression: zstandard
+  chunk_size: 10
+  every: 1
+)");
+  const std::string all = Dump(r);
+  EXPECT_THAT(all, HasSubstr("g.yaml:12:11: error: record.ports[0]: node 'src' (test.source) has "
+                             "no output port 'ot'"));
+  EXPECT_THAT(all, HasSubstr("record.ports[1]: unknown node 'nosuch'"));
+  EXPECT_THAT(all, HasSubstr("record.ports[3]: 'src.out' is listed twice"));
+  EXPECT_THAT(all, HasSubstr("record.ports[4]: expected 'node.port', got 'badly'"));
+  EXPECT_THAT(all, HasSubstr("record.compression: 'zstandard' is not one of none, zstd, lz4"));
+  EXPECT_THAT(all, HasSubstr("record.chunk_size: value 10 is out of range"));
+  EXPECT_THAT(all, HasSubstr("every"));
+  EXPECT_EQ(r.errors.size(), 7u) << all;
+}
+
+TEST_F(LoaderTest, RecordInAnIncludedFileIsAnError) {
+  Write("rec_inc.yaml", "record: {file: x.mcap}\n");
+  const Diagnostic d = OnlyError(std::string(kValid) + "include: [rec_inc.yaml]\n");
+  EXPECT_THAT(
+      d.ToString(),
+      HasSubstr("rec_inc.yaml:1:9: error: record: 'record' belongs in the top-level graph file"));
+}
+
 }  // namespace
 }  // namespace navgraph::engine

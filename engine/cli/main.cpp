@@ -183,7 +183,8 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
       std::cerr << "navgraph: " << e.what() << "\n";
       return kUsage;
     }
-    for (const auto& e : plan.errors) std::cerr << "navgraph: " << args.replay_log << ": " << e << "\n";
+    for (const auto& e : plan.errors)
+      std::cerr << "navgraph: " << args.replay_log << ": " << e << "\n";
     if (!plan.errors.empty()) return kInvalidGraph;
     if (plan.sources.empty()) {
       std::cerr << "navgraph: " << args.replay_log
@@ -216,7 +217,8 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
     rec.writer.chunk_size = static_cast<uint64_t>(graph->record.chunk_size);
     rec.metadata = {{"graph", fs::path(args.graph_file).filename().string()},
                     {"navgraph_version", NAVGRAPH_VERSION}};
-    if (!args.replay_log.empty()) rec.metadata["replayed_from"] = fs::path(args.replay_log).filename().string();
+    if (!args.replay_log.empty())
+      rec.metadata["replayed_from"] = fs::path(args.replay_log).filename().string();
     try {
       if (const auto parent = fs::path(record_file).parent_path(); !parent.empty())
         fs::create_directories(parent);
@@ -327,7 +329,7 @@ int Info(const std::string& file) {
                   schema_name.c_str(), c.message_encoding.c_str());
     }
     std::printf("complete: %s\n", reader.complete() ? "yes (summary, footer and CRCs checked)"
-                                                      : "no (read by scanning; see below)");
+                                                    : "no (read by scanning; see below)");
     for (const auto& issue : reader.issues())
       std::printf("  at byte %llu: %s\n", static_cast<unsigned long long>(issue.offset),
                   issue.what.c_str());
@@ -388,8 +390,9 @@ int main(int argc, char** argv) {
   record->add_option("--set", rec_args.sets, "Set a graph variable: NAME=VALUE (repeatable)");
   record->add_option("--compression", rec_args.compression, "zstd (default), lz4, none")
       ->check(CLI::IsMember({"none", "zstd", "lz4"}));
-  record->add_option("--duration", rec_args.stop_after_s,
-                     "Stop after S seconds of wall time (default: until the sources end or Ctrl-C)")
+  record
+      ->add_option("--duration", rec_args.stop_after_s,
+                   "Stop after S seconds of wall time (default: until the sources end or Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
   record->add_flag("-q,--quiet", rec_args.quiet, "No progress line and no summary table");
 

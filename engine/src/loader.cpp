@@ -848,9 +848,10 @@ class Loader {
       for (const auto& p : node->type->outputs) outputs.push_back(p.name);
       if (node->type->OutputIndex(ep->port) < 0) {
         const std::string hint = Hint(ep->port, outputs);
-        Error(v.where, path,
-              "node '" + node->name + "' (" + node->kind + ") has no output port '" + ep->port +
-                  "'" + (hint.empty() ? "; outputs: " + (outputs.empty() ? "none" : Join(outputs)) : hint));
+        Error(
+            v.where, path,
+            "node '" + node->name + "' (" + node->kind + ") has no output port '" + ep->port + "'" +
+                (hint.empty() ? "; outputs: " + (outputs.empty() ? "none" : Join(outputs)) : hint));
         continue;
       }
       const bool duplicate = std::any_of(rec.ports.begin(), rec.ports.end(), [&](const PortRef& p) {

@@ -27,8 +27,8 @@
 #include <map>
 #include <mutex>
 #include <set>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "joiner.hpp"
@@ -188,18 +188,20 @@ class Runtime::Impl {
     for (const auto& [name, make] : options_.replace_sources) {
       auto it = by_name.find(name);
       if (it == by_name.end() || !it->second->spec->type->is_source())
-        throw std::invalid_argument("cannot replace '" + name + "': the graph has no source node of that name");
+        throw std::invalid_argument("cannot replace '" + name +
+                                    "': the graph has no source node of that name");
       it->second->replacement = make;
       it->second->live = false;
     }
     for (const auto& tap : options_.taps) {
       auto it = by_name.find(tap.node);
       if (it == by_name.end())
-        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': no node '" + tap.node + "'");
+        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': no node '" +
+                                    tap.node + "'");
       const int port = it->second->spec->type->OutputIndex(tap.port);
       if (port < 0)
-        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': " + it->second->spec->kind +
-                                    " has no output '" + tap.port + "'");
+        throw std::invalid_argument("cannot tap '" + tap.node + "." + tap.port + "': " +
+                                    it->second->spec->kind + " has no output '" + tap.port + "'");
       it->second->taps[port].push_back(&tap);
     }
     for (const auto& e : graph_.edges) {
@@ -599,7 +601,8 @@ void Runtime::Impl::CloseNode(NodeRt& n) {
       try {
         tap->on_end();
       } catch (...) {
-        Fail(n, "record", -1, "tap on port '" + tap->port + "': " + CurrentExceptionMessage(), true);
+        Fail(n, "record", -1, "tap on port '" + tap->port + "': " + CurrentExceptionMessage(),
+             true);
       }
     }
   }

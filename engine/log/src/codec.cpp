@@ -147,9 +147,8 @@ std::string PackedFieldsSchema() {
 }
 
 std::string ObjectSchema(const std::string& title, const std::string& properties) {
-  return R"({"title":")" + title + R"(","type":"object","properties":{"timestamp":)" +
-         kTimeSchema + R"(,"frame_id":{"type":"string"})" + (properties.empty() ? "" : ",") +
-         properties + "}}";
+  return R"({"title":")" + title + R"(","type":"object","properties":{"timestamp":)" + kTimeSchema +
+         R"(,"frame_id":{"type":"string"})" + (properties.empty() ? "" : ",") + properties + "}}";
 }
 
 // ---- the codecs ------------------------------------------------------------------------
@@ -332,9 +331,10 @@ class PoseStampedCodec final : public JsonCodec<msgs::PoseStamped> {
  public:
   std::string_view schema_name() const override { return "foxglove.PoseInFrame"; }
   std::string schema_data() const override {
-    return ObjectSchema("foxglove.PoseInFrame",
-                        R"("pose":)" + PoseSchema() +
-                            R"(,"navgraph":{"type":"object","properties":{"covariance":{"type":"array","items":{"type":"number"},"minItems":36,"maxItems":36}}})");
+    return ObjectSchema(
+        "foxglove.PoseInFrame",
+        R"("pose":)" + PoseSchema() +
+            R"(,"navgraph":{"type":"object","properties":{"covariance":{"type":"array","items":{"type":"number"},"minItems":36,"maxItems":36}}})");
   }
 
  protected:
@@ -356,9 +356,10 @@ class PathCodec final : public JsonCodec<msgs::Path> {
  public:
   std::string_view schema_name() const override { return "foxglove.PosesInFrame"; }
   std::string schema_data() const override {
-    return ObjectSchema("foxglove.PosesInFrame",
-                        R"("poses":{"type":"array","items":)" + PoseSchema() +
-                            R"(},"navgraph":{"type":"object","properties":{"stamps_ns":{"type":"array","items":{"type":"integer"}}}})");
+    return ObjectSchema(
+        "foxglove.PosesInFrame",
+        R"("poses":{"type":"array","items":)" + PoseSchema() +
+            R"(},"navgraph":{"type":"object","properties":{"stamps_ns":{"type":"array","items":{"type":"integer"}}}})");
   }
 
  protected:
@@ -383,9 +384,9 @@ class DetectionsCodec final : public MessageCodec {
   std::string_view schema_encoding() const override { return "jsonschema"; }
   std::string_view message_encoding() const override { return "json"; }
   std::string schema_data() const override {
-    return std::string(R"({"title":"foxglove.SceneUpdate","type":"object","properties":{)")
-           + R"("deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{)"
-           + R"("timestamp":)" + kTimeSchema +
+    return std::string(R"({"title":"foxglove.SceneUpdate","type":"object","properties":{)") +
+           R"("deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{)" +
+           R"("timestamp":)" + kTimeSchema +
            R"(,"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":)" + kTimeSchema +
            R"(,"frame_locked":{"type":"boolean"},"cubes":{"type":"array","items":{"type":"object","properties":{"pose":)" +
            PoseSchema() + R"(,"size":)" + kVec3Schema +
@@ -408,14 +409,13 @@ class DetectionsCodec final : public MessageCodec {
            {"lifetime", Time(0)},
            {"frame_locked", false},
            {"metadata", json::array()},
-           {"cubes",
-            json::array({{{"pose", PoseJson(pose)},
-                          {"size", {{"x", d.size[0]}, {"y", d.size[1]}, {"z", d.size[2]}}},
-                          {"color",
-                           {{"r", person ? 1.0 : 0.2},
-                            {"g", person ? 0.1 : 0.6},
-                            {"b", person ? 0.1 : 1.0},
-                            {"a", 0.5}}}}})}});
+           {"cubes", json::array({{{"pose", PoseJson(pose)},
+                                   {"size", {{"x", d.size[0]}, {"y", d.size[1]}, {"z", d.size[2]}}},
+                                   {"color",
+                                    {{"r", person ? 1.0 : 0.2},
+                                     {"g", person ? 0.1 : 0.6},
+                                     {"b", person ? 0.1 : 1.0},
+                                     {"a", 0.5}}}}})}});
       detections.push_back({{"id", d.id},
                             {"centroid", d.centroid},
                             {"size", d.size},
@@ -462,12 +462,13 @@ class GridCodec final : public JsonCodec<msgs::Grid2D> {
  public:
   std::string_view schema_name() const override { return "foxglove.Grid"; }
   std::string schema_data() const override {
-    return ObjectSchema("foxglove.Grid", R"("pose":)" + PoseSchema() +
-                                             R"(,"column_count":{"type":"integer","minimum":0},)"
-                                             R"("cell_size":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},)"
-                                             R"("row_stride":{"type":"integer","minimum":0},"cell_stride":{"type":"integer","minimum":0},"fields":)" +
-                                             PackedFieldsSchema() +
-                                             R"(,"data":{"type":"string","contentEncoding":"base64"})");
+    return ObjectSchema(
+        "foxglove.Grid",
+        R"("pose":)" + PoseSchema() +
+            R"(,"column_count":{"type":"integer","minimum":0},)"
+            R"("cell_size":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},)"
+            R"("row_stride":{"type":"integer","minimum":0},"cell_stride":{"type":"integer","minimum":0},"fields":)" +
+            PackedFieldsSchema() + R"(,"data":{"type":"string","contentEncoding":"base64"})");
   }
 
  protected:

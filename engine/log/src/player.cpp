@@ -32,8 +32,8 @@ class ReplayClock {
     while (!stop.stop_requested()) {
       const auto now = std::chrono::steady_clock::now();
       if (now >= due) return true;
-      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
-          due - now, std::chrono::milliseconds(50)));
+      std::this_thread::sleep_for(
+          std::min<std::chrono::steady_clock::duration>(due - now, std::chrono::milliseconds(50)));
     }
     return false;
   }
@@ -110,8 +110,8 @@ class Player final : public engine::SourceNode {
 
   void Close() override {
     if (decode_errors_ > 5)
-      std::fprintf(stderr, "replay %s: node %s: %llu messages could not be decoded\n",
-                   log_.c_str(), node_.c_str(), static_cast<unsigned long long>(decode_errors_));
+      std::fprintf(stderr, "replay %s: node %s: %llu messages could not be decoded\n", log_.c_str(),
+                   node_.c_str(), static_cast<unsigned long long>(decode_errors_));
   }
 
  private:
@@ -181,10 +181,9 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
       const std::string port = MetadataOr(*c, "navgraph.port");
       const int index = node.type->OutputIndex(port);
       const auto schema = reader.schemas().find(c->schema_id);
-      const MessageCodec* codec =
-          schema == reader.schemas().end()
-              ? nullptr
-              : FindCodec(schema->second.name, c->message_encoding);
+      const MessageCodec* codec = schema == reader.schemas().end()
+                                      ? nullptr
+                                      : FindCodec(schema->second.name, c->message_encoding);
       if (index < 0) {
         plan.errors.push_back("log channel " + c->topic + ": node '" + node.name + "' (" +
                               node.kind + ") has no output port '" + port + "'");

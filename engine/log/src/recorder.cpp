@@ -20,9 +20,9 @@ class Recorder::Impl {
     for (auto& p : ports) {
       const MessageCodec* codec = p.type ? FindCodec(*p.type) : nullptr;
       if (!codec)
-        throw std::invalid_argument("cannot record " + p.node + "." + p.port + ": messages of type " +
-                                    std::string(p.type ? p.type->name : "?") +
-                                    " have no log encoding");
+        throw std::invalid_argument(
+            "cannot record " + p.node + "." + p.port + ": messages of type " +
+            std::string(p.type ? p.type->name : "?") + " have no log encoding");
       ChannelState c;
       c.port = std::move(p);
       c.codec = codec;
@@ -31,9 +31,9 @@ class Recorder::Impl {
     writer_ = std::make_unique<McapWriter>(file, options_.writer);
     // Schemas and channels in port order: the same ids every run.
     for (auto& c : channels_) {
-      const uint16_t schema = writer_->AddSchema(std::string(c.codec->schema_name()),
-                                                 std::string(c.codec->schema_encoding()),
-                                                 c.codec->schema_data());
+      const uint16_t schema =
+          writer_->AddSchema(std::string(c.codec->schema_name()),
+                             std::string(c.codec->schema_encoding()), c.codec->schema_data());
       c.id = writer_->AddChannel(TopicOf(c.port.node, c.port.port),
                                  std::string(c.codec->message_encoding()), schema,
                                  {{"navgraph.node", c.port.node},

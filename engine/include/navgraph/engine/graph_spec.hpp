@@ -77,8 +77,8 @@ struct PortRef {
 // recorded: the sensor streams, from which a replay rebuilds everything else.
 struct RecordSpec {
   bool present = false;
-  std::string file;            // "" = only with --record
-  std::vector<PortRef> ports;  // validated: existing output ports
+  std::string file;                  // "" = only with --record
+  std::vector<PortRef> ports;        // validated: existing output ports
   std::string compression = "zstd";  // none | zstd | lz4
   int64_t chunk_size = 4 << 20;      // [bytes], uncompressed
   SourceLocation where;

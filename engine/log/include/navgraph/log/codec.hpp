@@ -32,7 +32,7 @@ class MessageCodec {
  public:
   virtual ~MessageCodec() = default;
   virtual const engine::MessageType& type() const = 0;
-  virtual std::string_view schema_name() const = 0;  // e.g. "foxglove.PointCloud"
+  virtual std::string_view schema_name() const = 0;      // e.g. "foxglove.PointCloud"
   virtual std::string_view schema_encoding() const = 0;  // "jsonschema", or our own
   virtual std::string schema_data() const = 0;
   virtual std::string_view message_encoding() const = 0;  // "json", or our own
