@@ -152,9 +152,9 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
                            ? start + static_cast<uint64_t>(options.duration_s * 1e9)
                            : std::numeric_limits<uint64_t>::max();
   // A loop lasts the replayed span plus one mean message interval, so that the first
-  // message of the next pass does not share the last one's stamp.
-  const uint64_t span_end = std::min(end, last + 1);
-  uint64_t span = span_end > start ? span_end - start : 0;
+  // message of the next pass follows the last one as the next message would have.
+  const uint64_t window_last = std::min(end - 1, last);
+  uint64_t span = window_last > start ? window_last - start : 0;
   if (stats.message_count > 1 && last > first) span += (last - first) / (stats.message_count - 1);
   auto clock = std::make_shared<ReplayClock>(start, options.rate);
 
