@@ -22,8 +22,17 @@ navgraph_add_library(NAME io_nodes
   SOURCES io/cloud_nodes.cpp
   PUBLIC_LINK navgraph::io navgraph::engine)
 
+navgraph_add_library(NAME localization
+  SOURCES localization/deskew.cpp
+  PUBLIC_LINK navgraph::msgs
+  INCLUDE_DIRS ${NODES_INCLUDE})
+
+navgraph_add_library(NAME localization_nodes
+  SOURCES localization/deskew_node.cpp
+  PUBLIC_LINK navgraph::localization navgraph::engine)
+
 # Every shipped node type, for the CLI and for tests that use the real registry.
 navgraph_add_library(NAME nodes
   SOURCES register_all.cpp
-  PUBLIC_LINK navgraph::io_nodes navgraph::perception_nodes
+  PUBLIC_LINK navgraph::io_nodes navgraph::perception_nodes navgraph::localization_nodes
   INCLUDE_DIRS ${NODES_INCLUDE})

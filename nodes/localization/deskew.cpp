@@ -1,0 +1,90 @@
+#include "localization/deskew.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace navgraph::localization {
+namespace {
+
+struct Pose2 {
+  double x = 0, y = 0, yaw = 0;
+};
+
+// a * b
+Pose2 Compose(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, a.yaw + b.yaw};
+}
+
+Pose2 Inverse(const Pose2& a) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {-(c * a.x + s * a.y), s * a.x - c * a.y, -a.yaw};
+}
+
+// Base pose after dt of constant speed and yaw rate, from the identity: an arc.
+Pose2 Arc(const PlanarMotion& m, double dt) {
+  const double yaw = m.yaw_rate * dt;
+  if (std::abs(yaw) < 1e-9) return {m.speed * dt, 0.0, yaw};
+  const double r = m.speed / m.yaw_rate;
+  return {r * std::sin(yaw), r * (1.0 - std::cos(yaw)), yaw};
+}
+
+}  // namespace
+
+std::string Validate(const DeskewConfig& config) {
+  std::ostringstream errors;
+  if (!(config.track_width > 0.0))
+    errors << "track_width = " << config.track_width << ". Violated constraint: track_width > 0\n";
+  for (const auto& [name, v] : {std::pair{"mount_x", config.mount_x},
+                                {"mount_y", config.mount_y},
+                                {"mount_yaw", config.mount_yaw}}) {
+    if (!std::isfinite(v)) errors << name << " = " << v << ". Violated constraint: finite\n";
+  }
+  std::string s = errors.str();
+  if (!s.empty()) s.pop_back();
+  return s;
+}
+
+PlanarMotion MotionFromWheels(double left_speed, double right_speed, double track_width) {
+  return {0.5 * (left_speed + right_speed), (right_speed - left_speed) / track_width};
+}
+
+DeskewResult Deskew(const DeskewConfig& config, const PlanarMotion& motion,
+                    std::span<msgs::Point> points) {
+  DeskewResult result;
+  result.points = points.size();
+  if (points.empty()) return result;
+  double t_ref = 0.0;
+  if (config.reference == DeskewConfig::Reference::kEnd) {
+    for (const auto& p : points) {
+      if (std::isfinite(p.time)) t_ref = std::max(t_ref, static_cast<double>(p.time));
+    }
+  }
+  result.reference_time = t_ref;
+  const Pose2 mount{config.mount_x, config.mount_y, config.mount_yaw};
+  const Pose2 mount_inv = Inverse(mount);
+  // Points fired together share a time (32 lasers per firing): one transform each.
+  float last_time = std::nanf("");
+  Pose2 t;  // sensor at the point's time, seen from the sensor at t_ref
+  double c = 1.0, s = 0.0;
+  for (auto& p : points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(p.time))
+      continue;
+    if (p.time != last_time) {
+      last_time = p.time;
+      t = Compose(Compose(mount_inv, Arc(motion, p.time - t_ref)), mount);
+      c = std::cos(t.yaw);
+      s = std::sin(t.yaw);
+    }
+    const double x = t.x + c * p.x - s * p.y;
+    const double y = t.y + s * p.x + c * p.y;
+    result.max_correction = std::max(result.max_correction, std::hypot(x - p.x, y - p.y));
+    p.x = static_cast<float>(x);
+    p.y = static_cast<float>(y);
+    p.time = static_cast<float>(p.time - t_ref);
+  }
+  return result;
+}
+
+}  // namespace navgraph::localization
