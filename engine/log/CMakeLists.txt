@@ -5,5 +5,6 @@ navgraph_add_library(NAME mcap
   SOURCES
     src/mcap_writer.cpp
     src/mcap_reader.cpp
+    src/mcap_format.cpp
   PRIVATE_LINK zstd lz4
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -127,6 +127,24 @@ struct ReadOptions {
   uint64_t end_time = UINT64_MAX;   // [ns], exclusive
 };
 
+// How a reader opens a file.
+struct OpenOptions {
+  // Reads the whole data section once at open to check DataEnd.data_section_crc when
+  // the file is complete (a scan checks it anyway). Off: open costs only the summary.
+  bool verify_data_section_crc = true;
+};
+
+// One chunk as the summary's chunk index (or the scan) describes it.
+struct ChunkInfo {
+  uint64_t offset = 0;  // of the Chunk record, in the file
+  uint64_t length = 0;  // of the whole record
+  uint64_t message_start_time = 0;
+  uint64_t message_end_time = 0;
+  std::string compression;  // "", "zstd", "lz4"
+  uint64_t compressed_size = 0;
+  uint64_t uncompressed_size = 0;
+};
+
 // Reads one MCAP file. Construction reads the header and, if the file is complete,
 // its summary (schemas, channels, statistics, chunk index); a file without a usable
 // summary (cut off, or written without one) is scanned from the start instead, and
@@ -135,6 +153,11 @@ class McapReader {
  public:
   // Throws McapError for a file that is not MCAP at all (missing, wrong magic).
   explicit McapReader(const std::filesystem::path& file);
+  McapReader(const std::filesystem::path& file, const OpenOptions& options);
+  // Reads an MCAP image in memory (which must outlive the reader); `name` stands for
+  // the file name in messages.
+  McapReader(std::span<const uint8_t> bytes, const std::string& name,
+             const OpenOptions& options = {});
   ~McapReader();
   McapReader(const McapReader&) = delete;
   McapReader& operator=(const McapReader&) = delete;
@@ -149,6 +172,8 @@ class McapReader {
   bool complete() const;
   // Everything the reader skipped or stopped at, in file order.
   const std::vector<ReadIssue>& issues() const;
+  // The chunks in file order (from the chunk index, or found by the scan).
+  const std::vector<ChunkInfo>& chunks() const;
 
   // Calls `fn` for each message in log-time order (ties in file order) that matches
   // `options`, until `fn` returns false. A chunk with a bad CRC or a decompression
