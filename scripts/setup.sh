@@ -27,3 +27,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# The reference MCAP reader (@mcap/core) for the mcap_js_check test, pinned by
+# tests/log/js/package-lock.json. Offline-safe: when the installed packages already
+# satisfy the lock (`npm ls` checks without the network), nothing is fetched.
+js_dir="$(cd "$(dirname "$0")/.." && pwd)/tests/log/js"
+if (cd "$js_dir" && npm ls --all > /dev/null 2>&1); then
+  echo "scripts/setup.sh: the npm packages of $js_dir are installed"
+else
+  (cd "$js_dir" && npm ci --no-audit --no-fund)
+fi
