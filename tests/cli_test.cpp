@@ -149,6 +149,92 @@ TEST(Cli, OutputsAreIdenticalAcrossThreadCounts) {
   EXPECT_EQ(compared, 7);  // six obstacle frames and the accumulated ground
 }
 
+// Every file under `a` exists under `b` with the same bytes; returns how many.
+int CompareTrees(const fs::path& a, const fs::path& b) {
+  int compared = 0;
+  for (const auto& f : fs::recursive_directory_iterator(a)) {
+    if (!f.is_regular_file()) continue;
+    const fs::path rel = fs::relative(f.path(), a);
+    EXPECT_TRUE(fs::exists(b / rel)) << rel;
+    EXPECT_TRUE(Slurp(f.path()) == Slurp(b / rel)) << rel << " differs";
+    ++compared;
+  }
+  return compared;
+}
+
+// The sensor stream recorded by a run, replayed as fast as possible, gives the very
+// same outputs with one thread or two; and a log recorded during a replay is the same
+// file every time.
+TEST(Cli, RecordInfoReplayIsDeterministic) {
+  const fs::path dir = TempDir("navgraph_cli_replay");
+  const std::string log = (dir / "scans.mcap").string();
+  ASSERT_EQ(Navgraph({"run", kGraph, "--out", (dir / "live").string(), "--record", log, "-q"}).code,
+            0);
+  const Result info = Navgraph({"info", log});
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_THAT(info.out, HasSubstr("/scans/cloud"));
+  EXPECT_THAT(info.out, HasSubstr("6 msgs"));
+  EXPECT_THAT(info.out, HasSubstr("foxglove.PointCloud [json]"));
+  EXPECT_THAT(info.out, HasSubstr("duration: 0.500 s"));
+  EXPECT_THAT(info.out, HasSubstr("complete: yes"));
+  std::string first_log;
+  for (const char* threads : {"1", "2"}) {
+    const fs::path out = dir / (std::string("replay") + threads);
+    const std::string again = (dir / (std::string("obstacles") + threads + ".mcap")).string();
+    const Result r = Navgraph({"run", kGraph, "--replay", log, "--fast", "--threads", threads,
+                               "--out", out.string(), "--record", again, "--record-port",
+                               "ground_removal.obstacles", "--compression", "lz4", "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(CompareTrees(dir / "live", out), 7) << "threads " << threads;
+    if (first_log.empty()) first_log = Slurp(again);
+    EXPECT_TRUE(Slurp(again) == first_log) << "the log of replay " << threads << " differs";
+  }
+  EXPECT_GT(first_log.size(), 100'000u);
+}
+
+TEST(Cli, RecordCapturesTheSourcesAlone) {
+  const fs::path dir = TempDir("navgraph_cli_record");
+  const std::string log = (dir / "sensors.mcap").string();
+  const Result r =
+      Navgraph({"record", kGraph, "-o", log, "--set", "out=" + (dir / "out").string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "ground.pcd"));  // nothing downstream ran
+  const Result info = Navgraph({"info", log});
+  EXPECT_THAT(info.out, HasSubstr("channels: 1"));
+  EXPECT_THAT(info.out, HasSubstr("/scans/cloud"));
+}
+
+TEST(Cli, ReplayAndInfoReportBadLogs) {
+  const fs::path dir = TempDir("navgraph_cli_badlog");
+  Result r = Navgraph({"run", kGraph, "--replay", (dir / "missing.mcap").string(), "-q"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("missing.mcap"));
+  // A log of a port that is no source's: nothing to replay.
+  const std::string obstacles = (dir / "obstacles.mcap").string();
+  ASSERT_EQ(Navgraph({"run", kGraph, "--out", (dir / "o").string(), "--record", obstacles,
+                      "--record-port", "ground_removal.obstacles", "-q"})
+                .code,
+            0);
+  r = Navgraph({"run", kGraph, "--replay", obstacles, "-q"});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.err, HasSubstr("no channel of the log belongs to a source node"));
+  r = Navgraph({"run", kGraph, "--record", obstacles, "--record-port", "ground_removal.obstcles"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("node 'ground_removal' has no output port 'obstcles'"));
+  // Cut off in the middle: info says so and where.
+  const std::string bytes = Slurp(obstacles);
+  const std::string cut = (dir / "cut.mcap").string();
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() * 2 / 3);
+  r = Navgraph({"info", cut});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("complete: no"));
+  EXPECT_THAT(r.out, HasSubstr("at byte"));
+  std::ofstream(dir / "not.mcap") << "hello";
+  r = Navgraph({"info", (dir / "not.mcap").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("not.mcap"));
+}
+
 TEST(Cli, BadTimesFileFailsTheRunNamingFileAndLine) {
   if (!fs::exists(kKitti)) GTEST_SKIP() << "no " << kKitti;
   const fs::path dir = TempDir("navgraph_cli_times");

@@ -325,7 +325,7 @@ int Info(const std::string& file) {
           schema == reader.schemas().end() ? "(no schema)" : schema->second.name;
       std::printf("  (%u) %-*s %8llu msgs (%8.2f Hz)  : %s [%s]\n", id, static_cast<int>(width),
                   c.topic.c_str(), static_cast<unsigned long long>(count),
-                  duration_s > 0 ? static_cast<double>(count) / duration_s : 0.0,
+                  duration_s > 0 && count > 1 ? static_cast<double>(count - 1) / duration_s : 0.0,
                   schema_name.c_str(), c.message_encoding.c_str());
     }
     std::printf("complete: %s\n", reader.complete() ? "yes (summary, footer and CRCs checked)"
