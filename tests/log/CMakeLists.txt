@@ -15,3 +15,6 @@ target_compile_definitions(mcap_js_check PRIVATE NAVGRAPH_SOURCE_DIR="${PROJECT_
 navgraph_set_target_properties(mcap_js_check)
 add_test(NAME mcap_js_check COMMAND mcap_js_check)
 set_tests_properties(mcap_js_check PROPERTIES TIMEOUT 300)
+
+# The MCAP reader on arbitrary bytes; seeds in tests/fuzz/corpus/mcap_reader_fuzz/.
+navgraph_add_fuzzer(mcap_reader_fuzz mcap_reader_fuzz.cpp LIBS navgraph::mcap)

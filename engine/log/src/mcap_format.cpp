@@ -1,6 +1,7 @@
 #include "mcap_format.hpp"
 
 #include <lz4frame.h>
+#define ZSTD_STATIC_LINKING_ONLY  // ZSTD_findDecompressedSize
 #include <zstd.h>
 
 #include <bit>
@@ -247,6 +248,14 @@ std::string Decompress(const std::string& compression, std::span<const uint8_t> 
   if (uncompressed_size > in.size() * ratio + kSlack) {
     return claimed + " is more than " + compression + " can expand " + std::to_string(in.size()) +
            " bytes to";
+  }
+  if (compression == "zstd") {
+    // Frames normally state their content size: check it before allocating anything.
+    const unsigned long long stated = ZSTD_findDecompressedSize(in.data(), in.size());
+    if (stated == ZSTD_CONTENTSIZE_ERROR) return "zstd: not a valid zstd frame";
+    if (stated != ZSTD_CONTENTSIZE_UNKNOWN && stated != uncompressed_size) {
+      return "the zstd frames hold " + std::to_string(stated) + " bytes, the chunk says " + claimed;
+    }
   }
   out.resize(uncompressed_size);
   if (compression == "zstd") {
