@@ -12,3 +12,9 @@ target_link_libraries(ground_removal_bench PRIVATE navgraph::perception navgraph
 target_include_directories(ground_removal_bench PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(ground_removal_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
 navgraph_set_target_properties(ground_removal_bench)
+
+# MCAP write/read throughput per compression on HDL-32E packets and KITTI-sized clouds.
+add_executable(mcap_bench mcap_bench.cpp)
+target_link_libraries(mcap_bench PRIVATE navgraph::mcap benchmark::benchmark)
+target_compile_definitions(mcap_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
+navgraph_set_target_properties(mcap_bench)

@@ -279,7 +279,11 @@ class McapReader::Impl {
  private:
   void Issue(uint64_t offset, const std::string& what) {
     if (issues_.size() < kMaxIssues) {
-      issues_.push_back({offset, name_ + ": " + what});
+      // Kept in file order, though a chunk's failure may be found after later problems.
+      const auto at =
+          std::upper_bound(issues_.begin(), issues_.end(), offset,
+                           [](uint64_t o, const ReadIssue& issue) { return o < issue.offset; });
+      issues_.insert(at, {offset, name_ + ": " + what});
     } else if (issues_.size() == kMaxIssues) {
       issues_.push_back({offset, name_ + ": further issues not listed"});
     }
