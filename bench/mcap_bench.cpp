@@ -145,7 +145,7 @@ void Grid(benchmark::internal::Benchmark* b) {
   for (int payload : {0, 1}) {
     for (int c : {0, 1, 2}) b->Args({payload, c});
   }
-  b->Unit(benchmark::kMillisecond);
+  b->Unit(benchmark::kMillisecond)->UseRealTime();  // MB/s per wall second, I/O included
 }
 
 }  // namespace

@@ -216,9 +216,10 @@ void Compressor::Compress(std::span<const uint8_t> in, std::vector<uint8_t>& out
     case Compression::kLz4: {
       // The spec's "lz4" is the LZ4 frame format. The content size goes in the frame
       // header; no frame checksum, the chunk's uncompressed_crc covers the content.
+      // 64 KiB blocks (lz4's default) keep every decoder's buffers small.
       LZ4F_preferences_t prefs{};
       prefs.frameInfo.contentSize = in.size();
-      prefs.frameInfo.blockSizeID = LZ4F_max4MB;
+      prefs.frameInfo.blockSizeID = LZ4F_max64KB;
       prefs.compressionLevel = level_;
       out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
       const size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);

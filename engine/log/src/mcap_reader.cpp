@@ -270,6 +270,7 @@ class McapReader::Impl {
       if (top.next < top.entries.size()) {
         std::push_heap(heap.begin(), heap.end(), HeadAfter);
       } else {
+        if (spare_.size() < 2) spare_.push_back(std::move(heap.back()));
         heap.pop_back();
       }
     }
@@ -745,7 +746,15 @@ class McapReader::Impl {
   // (stable: file order among equal times). Null when the block cannot be read.
   template <typename Wanted>
   std::unique_ptr<Loaded> Load(const Block& block, const ReadOptions& options, Wanted& wanted) {
-    auto loaded = std::make_unique<Loaded>();
+    std::unique_ptr<Loaded> loaded;
+    if (spare_.empty()) {
+      loaded = std::make_unique<Loaded>();
+    } else {  // reuse the buffers of a finished block: no fresh pages to fault in
+      loaded = std::move(spare_.back());
+      spare_.pop_back();
+      loaded->entries.clear();
+      loaded->next = 0;
+    }
     loaded->order = block.offset;
     auto keep = [&](const MessageFields& m, uint64_t pos) {
       if (m.log_time < options.start_time || m.log_time >= options.end_time) return;
@@ -844,8 +853,9 @@ class McapReader::Impl {
   uint64_t data_start_ = 0;  // first byte after the Header record
   uint64_t data_end_ = 0;    // the DataEnd record (when the summary was read)
   uint32_t data_crc_ = 0;
-  std::set<uint64_t> reported_;          // blocks whose failure is in issues_
-  std::set<uint16_t> unknown_channels_;  // channel ids whose absence is in issues_
+  std::vector<std::unique_ptr<Loaded>> spare_;  // finished blocks, buffers kept for reuse
+  std::set<uint64_t> reported_;                 // blocks whose failure is in issues_
+  std::set<uint16_t> unknown_channels_;         // channel ids whose absence is in issues_
 };
 
 McapReader::McapReader(const std::filesystem::path& file) : McapReader(file, OpenOptions{}) {}
