@@ -696,6 +696,7 @@ class McapReader::Impl {
         fn(r);
       }
     } catch (const FormatError& e) {
+      if (!reported_.insert(info.offset).second) return;  // said when it was first read
       Issue(info.offset, "chunk at byte " + N(info.offset) + ", at offset " + N(e.offset()) +
                              " of its uncompressed records: " + e.what() +
                              "; the rest of the chunk is skipped");
