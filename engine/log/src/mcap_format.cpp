@@ -1,6 +1,7 @@
 #include "mcap_format.hpp"
 
 #include <lz4frame.h>
+#define ZSTD_STATIC_LINKING_ONLY  // ZSTD_findDecompressedSize
 #include <zstd.h>
 
 #include <bit>
@@ -215,9 +216,10 @@ void Compressor::Compress(std::span<const uint8_t> in, std::vector<uint8_t>& out
     case Compression::kLz4: {
       // The spec's "lz4" is the LZ4 frame format. The content size goes in the frame
       // header; no frame checksum, the chunk's uncompressed_crc covers the content.
+      // 64 KiB blocks (lz4's default) keep every decoder's buffers small.
       LZ4F_preferences_t prefs{};
       prefs.frameInfo.contentSize = in.size();
-      prefs.frameInfo.blockSizeID = LZ4F_max4MB;
+      prefs.frameInfo.blockSizeID = LZ4F_max64KB;
       prefs.compressionLevel = level_;
       out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
       const size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
@@ -247,6 +249,14 @@ std::string Decompress(const std::string& compression, std::span<const uint8_t> 
   if (uncompressed_size > in.size() * ratio + kSlack) {
     return claimed + " is more than " + compression + " can expand " + std::to_string(in.size()) +
            " bytes to";
+  }
+  if (compression == "zstd") {
+    // Frames normally state their content size: check it before allocating anything.
+    const unsigned long long stated = ZSTD_findDecompressedSize(in.data(), in.size());
+    if (stated == ZSTD_CONTENTSIZE_ERROR) return "zstd: not a valid zstd frame";
+    if (stated != ZSTD_CONTENTSIZE_UNKNOWN && stated != uncompressed_size) {
+      return "the zstd frames hold " + std::to_string(stated) + " bytes, the chunk says " + claimed;
+    }
   }
   out.resize(uncompressed_size);
   if (compression == "zstd") {

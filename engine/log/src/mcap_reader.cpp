@@ -270,6 +270,7 @@ class McapReader::Impl {
       if (top.next < top.entries.size()) {
         std::push_heap(heap.begin(), heap.end(), HeadAfter);
       } else {
+        if (spare_.size() < 2) spare_.push_back(std::move(heap.back()));
         heap.pop_back();
       }
     }
@@ -279,7 +280,11 @@ class McapReader::Impl {
  private:
   void Issue(uint64_t offset, const std::string& what) {
     if (issues_.size() < kMaxIssues) {
-      issues_.push_back({offset, name_ + ": " + what});
+      // Kept in file order, though a chunk's failure may be found after later problems.
+      const auto at =
+          std::upper_bound(issues_.begin(), issues_.end(), offset,
+                           [](uint64_t o, const ReadIssue& issue) { return o < issue.offset; });
+      issues_.insert(at, {offset, name_ + ": " + what});
     } else if (issues_.size() == kMaxIssues) {
       issues_.push_back({offset, name_ + ": further issues not listed"});
     }
@@ -691,6 +696,7 @@ class McapReader::Impl {
         fn(r);
       }
     } catch (const FormatError& e) {
+      if (!reported_.insert(info.offset).second) return;  // said when it was first read
       Issue(info.offset, "chunk at byte " + N(info.offset) + ", at offset " + N(e.offset()) +
                              " of its uncompressed records: " + e.what() +
                              "; the rest of the chunk is skipped");
@@ -741,7 +747,15 @@ class McapReader::Impl {
   // (stable: file order among equal times). Null when the block cannot be read.
   template <typename Wanted>
   std::unique_ptr<Loaded> Load(const Block& block, const ReadOptions& options, Wanted& wanted) {
-    auto loaded = std::make_unique<Loaded>();
+    std::unique_ptr<Loaded> loaded;
+    if (spare_.empty()) {
+      loaded = std::make_unique<Loaded>();
+    } else {  // reuse the buffers of a finished block: no fresh pages to fault in
+      loaded = std::move(spare_.back());
+      spare_.pop_back();
+      loaded->entries.clear();
+      loaded->next = 0;
+    }
     loaded->order = block.offset;
     auto keep = [&](const MessageFields& m, uint64_t pos) {
       if (m.log_time < options.start_time || m.log_time >= options.end_time) return;
@@ -840,8 +854,9 @@ class McapReader::Impl {
   uint64_t data_start_ = 0;  // first byte after the Header record
   uint64_t data_end_ = 0;    // the DataEnd record (when the summary was read)
   uint32_t data_crc_ = 0;
-  std::set<uint64_t> reported_;          // blocks whose failure is in issues_
-  std::set<uint16_t> unknown_channels_;  // channel ids whose absence is in issues_
+  std::vector<std::unique_ptr<Loaded>> spare_;  // finished blocks, buffers kept for reuse
+  std::set<uint64_t> reported_;                 // blocks whose failure is in issues_
+  std::set<uint16_t> unknown_channels_;         // channel ids whose absence is in issues_
 };
 
 McapReader::McapReader(const std::filesystem::path& file) : McapReader(file, OpenOptions{}) {}
