@@ -9,12 +9,14 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "navgraph/engine/graph_spec.hpp"
@@ -313,7 +315,21 @@ int Info(const std::string& file) {
     std::printf("duration: %.3f s\n", duration_s);
     std::printf("start:    %.9f\n", static_cast<double>(st.message_start_time) * 1e-9);
     std::printf("end:      %.9f\n", static_cast<double>(st.message_end_time) * 1e-9);
-    std::printf("chunks:   %u\n", st.chunk_count);
+    std::printf("chunks:   %zu\n", reader.chunks().size());
+    // Per compression: chunk count and sizes, as `mcap info` prints them.
+    std::map<std::string, std::array<uint64_t, 3>> by_compression;  // chunks, compressed, raw
+    for (const auto& c : reader.chunks()) {
+      auto& agg = by_compression[c.compression.empty() ? "none" : c.compression];
+      agg[0] += 1;
+      agg[1] += c.compressed_size;
+      agg[2] += c.uncompressed_size;
+    }
+    for (const auto& [name, agg] : by_compression) {
+      std::printf("  %-5s %llu chunks, %.2f MB -> %.2f MB (%.1f%%)\n", name.c_str(),
+                  static_cast<unsigned long long>(agg[0]), static_cast<double>(agg[2]) / 1e6,
+                  static_cast<double>(agg[1]) / 1e6,
+                  agg[2] ? 100.0 * static_cast<double>(agg[1]) / static_cast<double>(agg[2]) : 0.0);
+    }
     std::printf("channels: %zu\n", reader.channels().size());
     size_t width = 5;
     for (const auto& [id, c] : reader.channels()) width = std::max(width, c.topic.size());
