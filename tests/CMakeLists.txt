@@ -48,6 +48,8 @@ navgraph_add_test(cli_test cli_test.cpp LIBS navgraph::io nlohmann_json::nlohman
 add_dependencies(cli_test navgraph)
 navgraph_add_test(record_replay_test record_replay_test.cpp LIBS navgraph::log navgraph_test_support)
 navgraph_add_test(deskew_test deskew_test.cpp LIBS navgraph::localization)
+navgraph_add_test(run_log_js_test run_log_js_test.cpp LIBS navgraph::mcap nlohmann_json::nlohmann_json)
+add_dependencies(run_log_js_test navgraph)
 navgraph_add_test(codec_test codec_test.cpp LIBS navgraph::log nlohmann_json::nlohmann_json)
 
 add_subdirectory(velodyne)
