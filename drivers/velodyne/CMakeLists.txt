@@ -1,1 +1,13 @@
-# drivers/velodyne — see drivers/README.md.
+# drivers/velodyne — HDL-32E packets -> points -> revolutions, and its node adapters;
+# see drivers/README.md. tinyxml2 and yaml-cpp are private (calibration files only).
+navgraph_add_library(NAME velodyne
+  SOURCES calibration.cpp hdl32e.cpp
+  PUBLIC_LINK navgraph::msgs
+  PRIVATE_LINK tinyxml2 yaml-cpp
+  INCLUDE_DIRS ${DRIVERS_INCLUDE})
+
+navgraph_add_library(NAME velodyne_nodes
+  SOURCES velodyne_nodes.cpp
+  PUBLIC_LINK navgraph::engine
+  PRIVATE_LINK navgraph::velodyne navgraph::net
+  INCLUDE_DIRS ${DRIVERS_INCLUDE})
