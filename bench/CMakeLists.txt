@@ -12,3 +12,9 @@ target_link_libraries(ground_removal_bench PRIVATE navgraph::perception navgraph
 target_include_directories(ground_removal_bench PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(ground_removal_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
 navgraph_set_target_properties(ground_removal_bench)
+
+# HDL-32E driver: decode + revolution assembly and the pcap reader on the real capture.
+add_executable(velodyne_bench velodyne_bench.cpp)
+target_link_libraries(velodyne_bench PRIVATE navgraph::velodyne navgraph::net benchmark::benchmark)
+target_compile_definitions(velodyne_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
+navgraph_set_target_properties(velodyne_bench)

@@ -14,6 +14,9 @@ constexpr double kDistanceUnitM = 0.002;   // Appendix B: 2 mm per distance coun
 // (20 Hz) a cycle of 46.08 µs turns 0.33°; a bigger step comes from a lost block or
 // garbage, and the previous step is used to interpolate instead.
 constexpr uint16_t kMaxAzimuthStep = 100;
+// A 10 Hz turn has ≈2170 firing cycles of 32 lasers: the first reservation of a
+// revolution's points, so that filling it does not reallocate.
+constexpr size_t kTypicalRevolutionPoints = 2200 * 32;
 constexpr int64_t kHourNs = int64_t{kMicrosPerHour} * 1000;
 
 uint16_t Le16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | p[1] << 8); }
@@ -23,6 +26,23 @@ uint32_t Le32(const uint8_t* p) {
 
 uint16_t AzimuthDistance(uint16_t from, uint16_t to) {
   return static_cast<uint16_t>((to + kAzimuthSteps - from) % kAzimuthSteps);
+}
+
+// cos and sin of every encoder azimuth, 0.01° apart: built once, read-only after, shared
+// by every decoder (a thread-safe function-local static of immutable data).
+struct AzimuthTable {
+  std::vector<float> cos, sin;
+  AzimuthTable() : cos(kAzimuthSteps), sin(kAzimuthSteps) {
+    for (int a = 0; a < kAzimuthSteps; ++a) {
+      cos[a] = static_cast<float>(std::cos(a * 0.01 * M_PI / 180.0));
+      sin[a] = static_cast<float>(std::sin(a * 0.01 * M_PI / 180.0));
+    }
+  }
+};
+
+const AzimuthTable& Azimuths() {
+  static const AzimuthTable table;
+  return table;
 }
 
 std::string Bad(const std::string& field, double value, const std::string& constraint) {
@@ -94,12 +114,8 @@ PacketDecoder::PacketDecoder(const DecoderConfig& config, const Calibration& cal
     t.ring = calibration.ring[i];
     t.rotated = l.rotational_deg != 0.0 || l.horizontal_offset_m != 0.0;
   }
-  cos_azimuth_.resize(kAzimuthSteps);
-  sin_azimuth_.resize(kAzimuthSteps);
-  for (int a = 0; a < kAzimuthSteps; ++a) {
-    cos_azimuth_[a] = static_cast<float>(std::cos(a * 0.01 * kDegToRad));
-    sin_azimuth_[a] = static_cast<float>(std::sin(a * 0.01 * kDegToRad));
-  }
+  cos_azimuth_ = Azimuths().cos.data();
+  sin_azimuth_ = Azimuths().sin.data();
 }
 
 DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
@@ -149,7 +165,10 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
   }
 
   const size_t start = points->size();
-  points->reserve(start + kBlocksPerPacket * kHdl32eLasers);
+  // Room for a whole packet, growing geometrically: a caller that appends packet after
+  // packet to one vector must not pay a reallocation per packet.
+  const size_t needed = start + kBlocksPerPacket * kHdl32eLasers;
+  if (points->capacity() < needed) points->reserve(std::max(needed, 2 * points->capacity()));
   const float min_range = static_cast<float>(config_.min_range);
   const float max_range = static_cast<float>(config_.max_range);
   for (int f = 0; f < firings; ++f) {
@@ -250,6 +269,7 @@ RevolutionAssembler::RevolutionAssembler(const AssemblerConfig& config,
     : config_(config), decoder_(decoder, calibration) {
   if (const std::string e = Validate(config); !e.empty()) throw std::invalid_argument(e);
   cut_ = static_cast<uint16_t>(std::lround(config.cut_azimuth_deg * 100.0) % kAzimuthSteps);
+  current_.cloud.points.reserve(kTypicalRevolutionPoints);
 }
 
 int64_t RevolutionAssembler::SensorStampNs(uint32_t timestamp_us, int64_t receive_stamp_ns) {
@@ -294,14 +314,28 @@ void RevolutionAssembler::Finish(bool partial, std::vector<Revolution>* done) {
   current_.cloud.header.seq = seq_++;
   done->push_back(std::move(current_));
   current_ = Revolution{};
-  current_.cloud.points.reserve(size + size / 8);
+  current_.cloud.points.reserve(std::max(size + size / 8, kTypicalRevolutionPoints));
 }
 
 void RevolutionAssembler::Add(std::span<const uint8_t> packet, int64_t receive_stamp_ns,
                               std::vector<Revolution>* done) {
-  scratch_.clear();
+  // Points are decoded straight into the revolution in progress (no copy); the packet
+  // that straddles a cut, or follows a time jump, has its tail moved into the next one.
+  // `out` keeps naming current_.cloud.points across Finish, which refills current_.
+  std::vector<msgs::Point>& out = current_.cloud.points;
+  const size_t base = out.size();
   DecodedPacket info;
-  if (decoder_.Decode(packet, &scratch_, &info) != DecodedPacket::Status::kDecoded) return;
+  if (decoder_.Decode(packet, &out, &info) != DecodedPacket::Status::kDecoded) return;
+  const size_t decoded_end = out.size();
+  size_t offset = 0;  // decoder index i is now at out[i - offset]
+  auto move_tail_to_next = [&](size_t from, bool partial) {
+    scratch_.assign(out.begin() + static_cast<std::ptrdiff_t>(from), out.end());
+    out.resize(from);
+    Finish(partial, done);
+    out.insert(out.end(), scratch_.begin(), scratch_.end());
+    offset += from;
+  };
+
   DecoderStats& stats = decoder_.mutable_stats();
   const int64_t first_firing_ns =
       SensorStampNs(info.timestamp_us, receive_stamp_ns) -
@@ -314,7 +348,7 @@ void RevolutionAssembler::Add(std::span<const uint8_t> packet, int64_t receive_s
       // The revolution in progress cannot be completed: its points would not be in
       // time order, or a stretch of the turn is missing.
       ++(backwards ? stats.time_backwards : stats.time_gaps);
-      Finish(true, done);
+      move_tail_to_next(base, true);
       last_azimuth_.reset();
     }
   }
@@ -332,28 +366,23 @@ void RevolutionAssembler::Add(std::span<const uint8_t> packet, int64_t receive_s
       crossed = now < before && before - now > kAzimuthSteps / 2;
     }
     last_azimuth_ = azimuth;
-    if (crossed) Finish(!current_from_cut_, done);
-    const int64_t firing_ns =
-        first_firing_ns + static_cast<int64_t>(std::llround(firing.time * 1e9));
+    if (crossed) move_tail_to_next(firing.first_point - offset, !current_from_cut_);
     if (!has_current_) {
       has_current_ = true;
       current_from_cut_ = crossed;
-      current_stamp_ns_ = firing_ns;
+      current_stamp_ns_ = first_firing_ns + static_cast<int64_t>(std::llround(firing.time * 1e9));
       counted = false;
     }
     if (!counted) {
       ++current_.packets;
       counted = true;
     }
-    const uint32_t end = f + 1 < info.num_firings ? info.firings[f + 1].first_point
-                                                  : static_cast<uint32_t>(scratch_.size());
     // Point times: from the packet's first firing to from the revolution's stamp.
     const float shift = static_cast<float>((first_firing_ns - current_stamp_ns_) * 1e-9);
-    for (uint32_t i = firing.first_point; i < end; ++i) {
-      msgs::Point q = scratch_[i];
-      q.time += shift;
-      current_.cloud.points.push_back(q);
-    }
+    const size_t begin = firing.first_point - offset;
+    const size_t end =
+        (f + 1 < info.num_firings ? info.firings[f + 1].first_point : decoded_end) - offset;
+    for (size_t i = begin; i < end; ++i) out[i].time += shift;
   }
 }
 

@@ -134,8 +134,10 @@ class PacketDecoder {
   DecoderConfig config_;
   Calibration calibration_;
   std::array<LaserTable, kHdl32eLasers> lasers_{};
-  std::vector<float> cos_azimuth_, sin_azimuth_;  // 36000 entries, 0.01° steps
-  uint16_t last_delta_ = 0;                       // azimuth step between firings seen last [0.01°]
+  // cos and sin of the 36000 encoder azimuths (0.01° steps), shared by all decoders.
+  const float* cos_azimuth_ = nullptr;
+  const float* sin_azimuth_ = nullptr;
+  uint16_t last_delta_ = 0;  // azimuth step between firings seen last [0.01°]
   DecoderStats stats_;
 };
 
