@@ -18,3 +18,9 @@ add_executable(mcap_bench mcap_bench.cpp)
 target_link_libraries(mcap_bench PRIVATE navgraph::mcap benchmark::benchmark)
 target_compile_definitions(mcap_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
 navgraph_set_target_properties(mcap_bench)
+
+# HDL-32E driver: decode + revolution assembly and the pcap reader on the real capture.
+add_executable(velodyne_bench velodyne_bench.cpp)
+target_link_libraries(velodyne_bench PRIVATE navgraph::velodyne navgraph::net benchmark::benchmark)
+target_compile_definitions(velodyne_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
+navgraph_set_target_properties(velodyne_bench)
