@@ -60,7 +60,8 @@ endif()
 # ---- install and export the CMake package: find_package(navgraph) ----------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY engine/include/ engine/msgs/include/ DESTINATION include)
-install(DIRECTORY nodes/ DESTINATION include/navgraph FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY nodes/ drivers/ DESTINATION include/navgraph FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY engine/log/include/ DESTINATION include)
 install(EXPORT navgraphTargets NAMESPACE navgraph:: DESTINATION lib/cmake/navgraph)
 configure_package_config_file(cmake/navgraphConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/navgraphConfig.cmake" INSTALL_DESTINATION lib/cmake/navgraph)

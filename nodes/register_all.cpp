@@ -3,6 +3,7 @@
 #include "io/register.hpp"
 #include "localization/register.hpp"
 #include "perception/register.hpp"
+#include "velodyne/register.hpp"
 
 namespace navgraph {
 
@@ -10,6 +11,7 @@ void RegisterAllNodes(engine::Registry& registry) {
   io::RegisterIoNodes(registry);
   perception::RegisterPerceptionNodes(registry);
   localization::RegisterLocalizationNodes(registry);
+  velodyne::RegisterVelodyneNodes(registry);
 }
 
 }  // namespace navgraph

@@ -330,6 +330,17 @@ int Info(const std::string& file) {
                   static_cast<double>(agg[1]) / 1e6,
                   agg[2] ? 100.0 * static_cast<double>(agg[1]) / static_cast<double>(agg[2]) : 0.0);
     }
+    // Each channel's own time span: sensors on different clocks share a log, so one
+    // global duration would misstate their rates. One pass over the messages.
+    std::map<uint16_t, std::pair<uint64_t, uint64_t>> span;  // first, last log time
+    reader.ReadMessages({}, [&](const navgraph::log::MessageView& m) {
+      auto [it, fresh] = span.try_emplace(m.channel->id, m.log_time, m.log_time);
+      if (!fresh) {
+        it->second.first = std::min(it->second.first, m.log_time);
+        it->second.second = std::max(it->second.second, m.log_time);
+      }
+      return true;
+    });
     std::printf("channels: %zu\n", reader.channels().size());
     size_t width = 5;
     for (const auto& [id, c] : reader.channels()) width = std::max(width, c.topic.size());
@@ -339,9 +350,12 @@ int Info(const std::string& file) {
       const auto schema = reader.schemas().find(c.schema_id);
       const std::string schema_name =
           schema == reader.schemas().end() ? "(no schema)" : schema->second.name;
+      const auto s = span.find(id);
+      const double seconds =
+          s == span.end() ? 0.0 : static_cast<double>(s->second.second - s->second.first) * 1e-9;
       std::printf("  (%u) %-*s %8llu msgs (%8.2f Hz)  : %s [%s]\n", id, static_cast<int>(width),
                   c.topic.c_str(), static_cast<unsigned long long>(count),
-                  duration_s > 0 && count > 1 ? static_cast<double>(count - 1) / duration_s : 0.0,
+                  seconds > 0 && count > 1 ? static_cast<double>(count - 1) / seconds : 0.0,
                   schema_name.c_str(), c.message_encoding.c_str());
     }
     std::printf("complete: %s\n", reader.complete() ? "yes (summary, footer and CRCs checked)"
