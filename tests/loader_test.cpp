@@ -522,5 +522,18 @@ TEST_F(LoaderTest, RecordInAnIncludedFileIsAnError) {
       HasSubstr("rec_inc.yaml:1:9: error: record: 'record' belongs in the top-level graph file"));
 }
 
+// yaml-cpp 0.7's LoadAll loops forever on these (found by the fuzzer): they must be
+// syntax errors at the offending character.
+TEST_F(LoaderTest, StrayCommaIsASyntaxErrorNotAHang) {
+  EXPECT_EQ(OnlyError(",").ToString(), "g.yaml:1:1: error: YAML syntax: unexpected ','");
+  EXPECT_EQ(OnlyError("# a comment\n  , nodes").ToString(),
+            "g.yaml:2:3: error: YAML syntax: unexpected ','");
+  Write("comma.yaml", "  ,\n");
+  LoadResult r = LoadGraphFile(dir_ / "comma.yaml", registry_);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_THAT(r.errors[0].ToString(),
+              HasSubstr("comma.yaml:1:3: error: YAML syntax: unexpected ','"));
+}
+
 }  // namespace
 }  // namespace navgraph::engine

@@ -2,6 +2,7 @@
 // against the registry. Every problem becomes a Diagnostic with file:line and the
 // node/key path; all problems of all files are collected before returning.
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -90,6 +91,31 @@ std::string Join(const std::vector<std::string>& v) {
   return s;
 }
 
+// Records where a YAML document starts and whether it is nothing but a null: enough to
+// count documents without building nodes.
+struct DocumentProbe : YAML::EventHandler {
+  YAML::Mark start;
+  bool only_null = true;
+  void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override { only_null = false; }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    only_null = false;
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    only_null = false;
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    only_null = false;
+  }
+  void OnMapEnd() override {}
+};
+
 class Loader {
  public:
   Loader(const Registry& registry, const LoadOptions& options)
@@ -106,7 +132,7 @@ class Loader {
                         const std::filesystem::path& base_dir) {
     result_.graph.file = name;
     YAML::Node root;
-    if (!ParseOne([](const std::string& text) { return YAML::LoadAll(text); }, yaml, name, root)) {
+    if (!ParseOne(yaml, name, root)) {
       return std::move(result_);
     }
     SafeLoadRoot(root, name, base_dir, {});
@@ -245,32 +271,57 @@ class Loader {
       return;
     }
     YAML::Node root;
-    if (!ParseOne([](const std::string& f) { return YAML::LoadAllFromFile(f); }, file.string(),
-                  file.string(), root)) {
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in) {
+      Error({file.string(), 0, 0}, "", "cannot read the graph file");
       return;
     }
+    if (!ParseOne(text.str(), file.string(), root)) return;
     include_stack_.push_back(canonical);
     SafeLoadRoot(root, file.string(), file.parent_path(), std::move(given));
     include_stack_.pop_back();
   }
 
-  // Parses `input` (text or file name) into `root`; a graph file holds one document.
-  template <class LoadAllFn>
-  bool ParseOne(LoadAllFn load_all, const std::string& input, const std::string& file,
-                YAML::Node& root) {
-    std::vector<YAML::Node> docs;
+  // Parses `text` into `root`; a graph file holds one document.
+  //
+  // Not YAML::LoadAll: yaml-cpp 0.7 (Debian 12) loops forever, allocating, on some
+  // invalid input such as a stray ',' (jbeder/yaml-cpp#1040, fixed upstream by #1319):
+  // the parser hands out the same empty document again and again without consuming
+  // anything. Documents are counted here one at a time instead, and a document that
+  // starts where the previous one did is that parse error.
+  bool ParseOne(const std::string& text, const std::string& file, YAML::Node& root) {
     try {
-      docs = load_all(input);
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      DocumentProbe probe;
+      YAML::Mark first;
+      for (int doc = 0; doc < 2; ++doc) {
+        probe = DocumentProbe();
+        if (!parser.HandleNextDocument(probe)) break;
+        if (doc == 0) {
+          first = probe.start;
+          continue;
+        }
+        if (probe.only_null && probe.start.pos == first.pos) {
+          Error({file, probe.start.line + 1, probe.start.column + 1}, "",
+                std::string("YAML syntax: unexpected '") +
+                    (probe.start.pos >= 0 && static_cast<size_t>(probe.start.pos) < text.size()
+                         ? std::string(1, text[probe.start.pos])
+                         : std::string("end of file")) +
+                    "'");
+          return false;
+        }
+        Error({file, probe.start.line + 1, probe.start.column + 1}, "",
+              "a graph file holds one YAML document; this is document 2 (remove the '---')");
+        return false;
+      }
+      root = YAML::Load(text);  // the first document only
     } catch (const YAML::Exception& e) {
       Error({file, e.mark.line + 1, e.mark.column + 1}, "", "YAML syntax: " + e.msg);
       return false;
     }
-    if (docs.size() > 1) {
-      Error(Where(file, docs[1]), "",
-            "a graph file holds one YAML document; this is document 2 (remove the '---')");
-      return false;
-    }
-    root = docs.empty() ? YAML::Node() : docs[0];
     return true;
   }
 
