@@ -931,7 +931,7 @@ RunStats Runtime::Impl::CollectStats(double wall_s) {
   for (auto& n : nodes_) {
     NodeStats ns;
     ns.name = n->spec->name;
-    ns.kind = n->spec->kind;
+    ns.kind = n->replacement ? n->spec->kind + " (replayed)" : n->spec->kind;
     ns.calls = n->calls.load();
     ns.emitted = n->emitted.load();
     ns.errors = n->errors.load();
