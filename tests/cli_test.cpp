@@ -192,6 +192,31 @@ TEST(Cli, RecordInfoReplayIsDeterministic) {
   EXPECT_GT(first_log.size(), 100'000u);
 }
 
+// The HDL-32E capture decoded and recorded, then its packets replayed into the *live*
+// graph (the UDP driver becomes a player): the same clouds as decoding the capture
+// directly, with one thread or two.
+TEST(Cli, HdlPacketsReplayedIntoTheLiveGraphGiveTheSameClouds) {
+  const fs::path dir = TempDir("navgraph_cli_hdl");
+  const std::string graphs = std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/";
+  Result r =
+      Navgraph({"run", graphs + "hdl32e_record.yaml", "--out", (dir / "rec").string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string log = (dir / "rec/hdl32e.mcap").string();
+  r = Navgraph({"info", log});
+  EXPECT_THAT(r.out, HasSubstr("/lidar/packets      500 msgs ( 1808.51 Hz)"));
+  EXPECT_THAT(r.out, HasSubstr("/decoder/cloud        2 msgs"));
+  r = Navgraph(
+      {"run", graphs + "ground_removal_hdl32e.yaml", "--out", (dir / "pcap").string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* threads : {"1", "2"}) {
+    const fs::path out = dir / (std::string("live") + threads);
+    r = Navgraph({"run", graphs + "hdl32e_live.yaml", "--replay", log, "--fast", "--threads",
+                  threads, "--out", out.string(), "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(CompareTrees(out / "obstacles", dir / "pcap/obstacles"), 2) << "threads " << threads;
+  }
+}
+
 TEST(Cli, RecordCapturesTheSourcesAlone) {
   const fs::path dir = TempDir("navgraph_cli_record");
   const std::string log = (dir / "sensors.mcap").string();
