@@ -104,5 +104,12 @@ TEST(RunLogJs, KittiGroundRemovalLog) {
                  fs::path(::testing::TempDir()) / "navgraph_run_log_js_kitti", 3);
 }
 
+// The raw HDL-32E packets (navgraph.raw) and the decoded revolutions
+// (foxglove.PointCloud) of the real capture.
+TEST(RunLogJs, Hdl32eRecordLog) {
+  CheckLogOfARun({std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/hdl32e_record.yaml", {}},
+                 fs::path(::testing::TempDir()) / "navgraph_run_log_js_hdl", 2);
+}
+
 }  // namespace
 }  // namespace navgraph
