@@ -1,1 +1,10 @@
-# drivers/nmea — see drivers/README.md.
+# drivers/nmea — NMEA 0183 GNSS sentences -> msgs::GnssFix (library), and the
+# gnss.* source nodes (adapter). See drivers/README.md.
+navgraph_add_library(NAME nmea
+  SOURCES sentence.cpp decoder.cpp
+  PUBLIC_LINK navgraph::msgs
+  INCLUDE_DIRS ${DRIVERS_INCLUDE})
+
+navgraph_add_library(NAME nmea_nodes
+  SOURCES nmea_nodes.cpp
+  PUBLIC_LINK navgraph::nmea navgraph::stream navgraph::engine)

@@ -1,1 +1,11 @@
-# drivers/odometry — see drivers/README.md.
+# drivers/odometry — the wheel-encoder and gyro/IMU line protocol -> msgs::WheelOdometry
+# and msgs::Imu, and differential-drive dead reckoning (library); the odometry.* and
+# imu.* source nodes (adapter). See drivers/README.md.
+navgraph_add_library(NAME odometry
+  SOURCES protocol.cpp decoders.cpp dead_reckoning.cpp
+  PUBLIC_LINK navgraph::msgs
+  INCLUDE_DIRS ${DRIVERS_INCLUDE})
+
+navgraph_add_library(NAME odometry_nodes
+  SOURCES odometry_nodes.cpp
+  PUBLIC_LINK navgraph::odometry navgraph::stream navgraph::engine)

@@ -1,0 +1,13 @@
+#pragma once
+
+namespace navgraph::engine {
+class Registry;
+}
+
+namespace navgraph::odometry {
+
+// Registers odometry.wheel_source, imu.source (live: tcp://, tcp-listen://, udp:// or a
+// file) and odometry.wheel_file_source, imu.file_source (replay of log files).
+void RegisterOdometryNodes(engine::Registry& registry);
+
+}  // namespace navgraph::odometry
