@@ -17,7 +17,7 @@
 // negative values are accepted for signed counters). Speeds and rates: decimal numbers,
 // sensor frame (x forward, y left, z up; positive wz turns left). Example:
 //
-//   $ODOM,1700000000,1024,-2048*3C
+//   $ODOM,1700000000,1024,-2048*07
 //
 // The full grammar, with errors, is in docs/formats.md.
 
