@@ -97,6 +97,16 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"ODOM,1,2,3", "does not start with '$'"},
                       BadCase{"$ODOM,1,2\t,3", "non-printable byte 0x09 at column 10"}));
 
+TEST(ProtocolTest, TheDocumentedExamplesParse) {
+  // docs/formats.md and protocol.hpp show these lines.
+  for (const char* line :
+       {"$ODOM,1700000000,1024,-2048*07", "$WSPD,1700010000,0.52,0.48", "$GYRO,1700010000,0.0125",
+        "$IMU,1700010000,0.001,-0.002,0.0125,0.03,-0.01,9.806,1,0,0,0"}) {
+    const RecordOutcome r = ParseRecord(line);
+    EXPECT_TRUE(r.record) << line << ": " << r.error;
+  }
+}
+
 TEST(ProtocolTest, ChecksumCanBeRequired) {
   EXPECT_THAT(ParseRecord("$GYRO,1,0", true).error, HasSubstr("missing checksum"));
   EXPECT_TRUE(ParseRecord(WithChecksum("GYRO,1,0"), true).record);

@@ -125,8 +125,8 @@ class SensorNodesTest : public ::testing::Test {
   std::vector<std::filesystem::path> files_;
 };
 
-// Three epochs, RMC before GGA (so every fix has a date), with a GSV to skip and a line
-// with a bad checksum that must be counted, not stop the graph.
+// Three epochs, RMC before GGA (so every fix has a date), with a GSV to skip, a line
+// with a bad checksum and an overlong line that must be counted, not stop the graph.
 const std::vector<std::string> kNmeaLines = {
     "$GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W*6A",
     "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47",
@@ -136,6 +136,7 @@ const std::vector<std::string> kNmeaLines = {
     "$GPGGA,092751.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*00",
     "$GPRMC,092751.000,A,5321.6802,N,00630.3372,W,0.02,31.66,280511,,,A*42",
     "$GPGGA,092751.000,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,*77",
+    "$GPGGA," + std::string(5000, '9'),  // overlong: dropped by the stream, counted
 };
 
 std::string Joined(const std::vector<std::string>& lines) {
@@ -182,6 +183,20 @@ TEST_F(SensorNodesTest, NmeaFileReplayDecodesAndReportsBadLinesByFileAndLine) {
   EXPECT_EQ(fixes[2].header.stamp_ns - fixes[1].header.stamp_ns, 1'000'000'000);
   EXPECT_THAT(err, HasSubstr(path + ":6: bad checksum"));
   EXPECT_THAT(err, HasSubstr("GSV=1"));
+  EXPECT_THAT(err, HasSubstr("1 overlong (first at line 9)"));
+}
+
+TEST_F(SensorNodesTest, NmeaFilePacedByStampsDeliversTheSame) {
+  // The 2011 epochs only (1 s apart; the 1994 one would be 17 years before them).
+  const std::vector<std::string> lines(kNmeaLines.begin() + 3, kNmeaLines.end());
+  const std::string path = WriteFile("gnss2011.nmea", Joined(lines));
+  RunToEnd(Graph("gnss.nmea_file_source", path, "fix", "test.fix_sink"));
+  const auto fast = fixes_->Take();
+  fixes_->messages.clear();
+  // The live kind also reads files; at 1000x the 1 s between epochs is 1 ms.
+  RunToEnd(Graph("gnss.nmea_source", path, "fix", "test.fix_sink", ", pace: 1000"));
+  ASSERT_EQ(fast.size(), 2u);
+  ExpectSameFixes(fixes_->Take(), fast);
 }
 
 TEST_F(SensorNodesTest, NmeaOverTcpEqualsTheFileRead) {
