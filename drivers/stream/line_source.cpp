@@ -197,16 +197,20 @@ class BufferedSource : public LineSource {
 class FileSource : public BufferedSource {
  public:
   FileSource(const std::string& path, const LineSourceConfig& config)
-      : BufferedSource(path, config), fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
+      : BufferedSource(path, config), fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)) {
     if (!fd_) throw std::runtime_error("cannot open '" + path + "': " + Errno(errno));
     buffer_.resize(kReadChunk);
   }
 
-  std::optional<Line> ReadLine(milliseconds) override {
-    // A file never blocks for long: read until a line is complete or the file ends.
+  std::optional<Line> ReadLine(milliseconds timeout) override {
+    // A regular file is always readable: this reads until a line is complete or the
+    // file ends. A FIFO (e.g. `socat ... PIPE:/tmp/gnss`) may block, so it is waited on
+    // with the timeout like a socket.
+    const Clock::time_point deadline = Clock::now() + timeout;
     while (!HasLine() && !eof_) {
+      if (WaitFor(fd_.get(), POLLIN, Remaining(deadline)) == 0) break;
       const ssize_t n = ::read(fd_.get(), buffer_.data(), buffer_.size());
-      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
       if (n < 0) throw std::runtime_error("read '" + name_ + "': " + Errno(errno));
       if (n == 0) {
         eof_ = true;

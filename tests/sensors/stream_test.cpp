@@ -3,6 +3,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -139,6 +140,25 @@ TEST(FileSourceTest, ReadsEveryLineWithNumbersAndOffsetsThenEnds) {
   EXPECT_EQ(source->stats().overlong, 1u);
   EXPECT_THAT(source->stats().first_overlong, ElementsAre(2u));
   EXPECT_FALSE(source->ReadLine(10ms));
+}
+
+TEST(FileSourceTest, AFifoIsWaitedOnWithTheTimeoutAndEndsWithItsWriter) {
+  const auto fifo =
+      std::filesystem::temp_directory_path() / ("navgraph_fifo_" + std::to_string(::getpid()));
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] {
+    std::ofstream out(fifo);  // blocks until the source opens the read end
+    out << "$F,1\n" << std::flush;
+    std::this_thread::sleep_for(200ms);  // the source times out meanwhile
+    out << "$F,2\n";
+  });
+  auto source = OpenLineSource(fifo.string());
+  const std::vector<Line> lines = ReadAll(*source, 100);
+  writer.join();
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[1].text, "$F,2");
+  EXPECT_TRUE(source->AtEnd());
 }
 
 TEST(FileSourceTest, MissingFileIsAnErrorNamingIt) {
