@@ -281,6 +281,9 @@ class TcpClientSource : public BufferedSource {
       Connected();
     } else if (errno == EINPROGRESS) {
       state_ = State::kConnecting;
+      connect_deadline_ =
+          Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>(config_.connect_timeout_s));
     } else {
       Fail("connect: " + Errno(errno));
     }
@@ -288,7 +291,11 @@ class TcpClientSource : public BufferedSource {
 
   void FinishConnect(milliseconds timeout) {
     const short ev = WaitFor(fd_.get(), POLLOUT, timeout);
-    if (ev == 0) return;  // still connecting
+    if (ev == 0) {
+      // A host that drops SYNs would keep the kernel trying for minutes.
+      if (Clock::now() >= connect_deadline_) Fail("connect: no answer, timed out");
+      return;
+    }
     int err = 0;
     socklen_t len = sizeof err;
     ::getsockopt(fd_.get(), SOL_SOCKET, SO_ERROR, &err, &len);
@@ -342,6 +349,7 @@ class TcpClientSource : public BufferedSource {
   Fd fd_;
   State state_ = State::kIdle;
   Clock::time_point next_attempt_{};
+  Clock::time_point connect_deadline_{};
   double delay_s_;
   bool got_data_ = false;
   std::vector<char> buffer_;
@@ -445,6 +453,10 @@ std::string Validate(const LineSourceConfig& c) {
   if (!(c.reconnect_min_s > 0)) {
     return "reconnect_min_s = " + std::to_string(c.reconnect_min_s) +
            ". Violated constraint: reconnect_min_s > 0";
+  }
+  if (!(c.connect_timeout_s > 0)) {
+    return "connect_timeout_s = " + std::to_string(c.connect_timeout_s) +
+           ". Violated constraint: connect_timeout_s > 0";
   }
   if (!(c.reconnect_max_s >= c.reconnect_min_s)) {
     return "reconnect_max_s = " + std::to_string(c.reconnect_max_s) +

@@ -13,7 +13,8 @@
 //
 // Per scheme (see url.hpp):
 //  - file: read to the end; an unterminated last line is still a line. AtEnd() after it.
-//  - tcp (client): connects, and after a refused connect or a closed connection retries
+//  - tcp (client): connects (giving up a pending connect after connect_timeout_s), and
+//    after a refused or timed-out connect or a closed connection retries
 //    with exponential backoff from reconnect_min_s, doubling up to reconnect_max_s,
 //    reset after a connection that delivered data. A partial line cut by a disconnect is
 //    dropped (LineSourceStats::cut_lines). Never AtEnd().
@@ -47,6 +48,7 @@ struct LineSourceConfig {
   size_t max_line_bytes = 4096;      // longer lines are dropped and counted [bytes]
   double reconnect_min_s = 0.1;      // tcp client: first retry delay [s]
   double reconnect_max_s = 5.0;      // tcp client: retry delay cap [s]
+  double connect_timeout_s = 3.0;    // tcp client: a connect still pending is abandoned [s]
   int udp_receive_buffer = 1 << 20;  // SO_RCVBUF asked for udp sockets [bytes]; 0 = default
   // Connection events (connected, closed, refused, retry delay) for the operator's log;
   // called from ReadLine. May be empty.

@@ -216,6 +216,30 @@ TEST(TcpClientSourceTest, RefusedConnectionsAreRetriedWithinTheTimeout) {
   EXPECT_THAT(events[0], HasSubstr("retrying in 0.1 s"));
 }
 
+TEST(TcpClientSourceTest, AnUnansweredConnectIsAbandonedAndRetried) {
+  // A listener whose accept queue is full drops further SYNs (Linux), so a connect to
+  // it stays pending: the source gives up after connect_timeout_s and retries.
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr = testing::Loopback(0);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(listener, 0), 0);
+  socklen_t len = sizeof addr;
+  ::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len);
+  const uint16_t port = ntohs(addr.sin_port);
+  const int filler = testing::ConnectTcp(port, 1s);  // fills a queue of backlog 0
+
+  std::vector<std::string> events;
+  LineSourceConfig config;
+  config.connect_timeout_s = 0.2;
+  config.on_event = [&](const std::string& e) { events.push_back(e); };
+  auto source = OpenLineSource("tcp://127.0.0.1:" + std::to_string(port), config);
+  for (int i = 0; i < 20 && events.empty(); ++i) EXPECT_FALSE(source->ReadLine(100ms));
+  ::close(listener);
+  ::close(filler);
+  ASSERT_FALSE(events.empty());
+  EXPECT_THAT(events[0], HasSubstr("timed out; retrying in 0.1 s"));
+}
+
 TEST(TcpListenSourceTest, ServesOneClientAfterAnother) {
   auto source = OpenLineSource("tcp-listen://127.0.0.1:0");
   const uint16_t port = source->local_port();
