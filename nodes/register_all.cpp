@@ -3,6 +3,8 @@
 #include "io/register.hpp"
 #include "localization/register.hpp"
 #include "perception/register.hpp"
+#include "nmea/register.hpp"
+#include "odometry/register.hpp"
 #include "velodyne/register.hpp"
 
 namespace navgraph {
@@ -12,6 +14,8 @@ void RegisterAllNodes(engine::Registry& registry) {
   perception::RegisterPerceptionNodes(registry);
   localization::RegisterLocalizationNodes(registry);
   velodyne::RegisterVelodyneNodes(registry);
+  nmea::RegisterGnssNodes(registry);
+  odometry::RegisterOdometryNodes(registry);
 }
 
 }  // namespace navgraph

@@ -220,6 +220,24 @@ TEST(CodecTest, PosesPathsGridsDetectionsRoundTrip) {
   EXPECT_EQ(scene.at("entities")[0].at("cubes")[0].at("size").at("z").get<double>(), 1.7f);
 }
 
+// Drivers mark values a sensor did not give as NaN (an NMEA fix without altitude);
+// JSON has no NaN, so they travel as null and come back as NaN.
+TEST(CodecTest, NotANumberSurvivesAsNull) {
+  msgs::GnssFix g;
+  g.latitude = 43.7;
+  g.altitude = std::numeric_limits<double>::quiet_NaN();
+  g.hdop = std::numeric_limits<double>::quiet_NaN();
+  std::vector<uint8_t> bytes;
+  auto g2 = RoundTrip(g, &bytes);
+  EXPECT_TRUE(std::isnan(g2->altitude));
+  EXPECT_TRUE(std::isnan(g2->hdop));
+  EXPECT_EQ(g2->latitude, 43.7);
+  EXPECT_TRUE(AsJson(bytes).at("altitude").is_null());
+  msgs::Imu imu;
+  imu.linear_acceleration = {std::nan(""), 0, 0};
+  EXPECT_TRUE(std::isnan(RoundTrip(imu)->linear_acceleration[0]));
+}
+
 TEST(CodecTest, NegativeStampsSplitIntoSecondsAndNanoseconds) {
   msgs::Imu imu;
   imu.header.stamp_ns = -1'500'000'000;
@@ -262,7 +280,8 @@ TEST(CodecTest, BadPayloadsAreDecodeErrors) {
       {pose, "{" + stamp + "," + fields + R"(,"navgraph":{"covariance":[1,2]}})", "36 numbers"},
       {raw, "", "shorter than"},
       {raw, std::string("\x02") + std::string(18, '\0'), "unknown version"},
-      {raw, std::string("\x01") + std::string(16, '\0') + std::string("\xff\x00", 2), "runs past the end"},
+      {raw, std::string("\x01") + std::string(16, '\0') + std::string("\xff\x00", 2),
+       "runs past the end"},
   };
   for (const auto& c : cases) {
     try {

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 namespace navgraph::log {
@@ -73,6 +74,12 @@ std::vector<uint8_t> Base64Decode(std::string_view text, const char* field) {
   return out;
 }
 
+// JSON has no NaN or infinity: nlohmann writes them as null, and null reads back as NaN
+// (drivers use NaN for "not given", e.g. an NMEA altitude; infinities become NaN).
+double Num(const json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
 json Time(int64_t ns) {
   int64_t sec = ns / 1'000'000'000;
   int64_t nsec = ns % 1'000'000'000;
@@ -98,10 +105,9 @@ json PoseJson(const msgs::Pose& p) {
 msgs::Pose PoseFrom(const json& j) {
   msgs::Pose p;
   const json& t = j.at("position");
-  p.position = {t.at("x").get<double>(), t.at("y").get<double>(), t.at("z").get<double>()};
+  p.position = {Num(t.at("x")), Num(t.at("y")), Num(t.at("z"))};
   const json& q = j.at("orientation");
-  p.orientation = {q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
-                   q.at("z").get<double>()};
+  p.orientation = {Num(q.at("w")), Num(q.at("x")), Num(q.at("y")), Num(q.at("z"))};
   return p;
 }
 
@@ -248,14 +254,12 @@ class ImuCodec final : public JsonCodec<msgs::Imu> {
   void FromJson(const json& j, msgs::Imu& m) const override {
     auto vec = [&](const char* key) {
       const json& v = j.at(key);
-      return std::array<double, 3>{v.at("x").get<double>(), v.at("y").get<double>(),
-                                   v.at("z").get<double>()};
+      return std::array<double, 3>{Num(v.at("x")), Num(v.at("y")), Num(v.at("z"))};
     };
     m.angular_velocity = vec("angular_velocity");
     m.linear_acceleration = vec("linear_acceleration");
     const json& q = j.at("orientation");
-    m.orientation = {q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
-                     q.at("z").get<double>()};
+    m.orientation = {Num(q.at("w")), Num(q.at("x")), Num(q.at("y")), Num(q.at("z"))};
     m.has_orientation = j.at("has_orientation").get<bool>();
   }
 };
@@ -279,8 +283,8 @@ class WheelOdometryCodec final : public JsonCodec<msgs::WheelOdometry> {
   void FromJson(const json& j, msgs::WheelOdometry& m) const override {
     m.left_ticks = j.at("left_ticks").get<int64_t>();
     m.right_ticks = j.at("right_ticks").get<int64_t>();
-    m.left_speed = j.at("left_speed").get<double>();
-    m.right_speed = j.at("right_speed").get<double>();
+    m.left_speed = Num(j.at("left_speed"));
+    m.right_speed = Num(j.at("right_speed"));
   }
 };
 
@@ -313,16 +317,16 @@ class GnssFixCodec final : public JsonCodec<msgs::GnssFix> {
                      {"course", m.course}};
   }
   void FromJson(const json& j, msgs::GnssFix& m) const override {
-    m.latitude = j.at("latitude").get<double>();
-    m.longitude = j.at("longitude").get<double>();
-    m.altitude = j.at("altitude").get<double>();
+    m.latitude = Num(j.at("latitude"));
+    m.longitude = Num(j.at("longitude"));
+    m.altitude = Num(j.at("altitude"));
     const json& n = j.at("navgraph");
-    m.hdop = n.at("hdop").get<double>();
+    m.hdop = Num(n.at("hdop"));
     m.satellites = n.at("satellites").get<uint8_t>();
     m.status = static_cast<msgs::GnssFix::Status>(n.at("status").get<uint8_t>());
     m.has_velocity = n.at("has_velocity").get<bool>();
-    m.speed = n.at("speed").get<double>();
-    m.course = n.at("course").get<double>();
+    m.speed = Num(n.at("speed"));
+    m.course = Num(n.at("course"));
   }
 };
 
@@ -347,7 +351,7 @@ class PoseStampedCodec final : public JsonCodec<msgs::PoseStamped> {
     const json& c = j.at("navgraph").at("covariance");
     if (!c.is_array() || c.size() != m.covariance.size())
       throw DecodeError("foxglove.PoseInFrame: navgraph.covariance must hold 36 numbers");
-    for (size_t i = 0; i < m.covariance.size(); ++i) m.covariance[i] = c[i].get<double>();
+    for (size_t i = 0; i < m.covariance.size(); ++i) m.covariance[i] = Num(c[i]);
   }
 };
 
@@ -486,7 +490,7 @@ class GridCodec final : public JsonCodec<msgs::Grid2D> {
   }
   void FromJson(const json& j, msgs::Grid2D& m) const override {
     const json& t = j.at("pose").at("position");
-    m.origin = {t.at("x").get<double>(), t.at("y").get<double>()};
+    m.origin = {Num(t.at("x")), Num(t.at("y"))};
     m.width = j.at("column_count").get<uint32_t>();
     m.resolution = j.at("cell_size").at("x").get<float>();
     const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
