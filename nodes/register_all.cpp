@@ -2,9 +2,9 @@
 
 #include "io/register.hpp"
 #include "localization/register.hpp"
-#include "perception/register.hpp"
 #include "nmea/register.hpp"
 #include "odometry/register.hpp"
+#include "perception/register.hpp"
 #include "velodyne/register.hpp"
 
 namespace navgraph {
