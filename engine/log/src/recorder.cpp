@@ -1,9 +1,13 @@
 #include "navgraph/log/recorder.hpp"
 
+#include <algorithm>
+#include <condition_variable>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "navgraph/log/codec.hpp"
 
@@ -13,6 +17,10 @@ std::string TopicOf(const std::string& node, const std::string& port) {
   return "/" + node + "/" + port;
 }
 
+// Taps encode on the sending thread and queue; one writer thread merges the queues and
+// writes (compression included), so that a sensor's thread never waits for a chunk to
+// be compressed. Senders wait only when max_buffered_bytes are queued and the writer
+// has not caught up.
 class Recorder::Impl {
  public:
   Impl(const std::filesystem::path& file, std::vector<RecordedPort> ports, RecorderOptions options)
@@ -41,6 +49,14 @@ class Recorder::Impl {
                                   {"navgraph.type", std::string(c.port.type->name)}});
     }
     if (!options_.metadata.empty()) writer_->WriteMetadata("navgraph", options_.metadata);
+    thread_ = std::thread([this] { WriterLoop(); });
+  }
+
+  ~Impl() {
+    try {
+      Close();
+    } catch (...) {  // reported to callers of Close(); a destructor must not throw
+    }
   }
 
   std::vector<engine::PortTap> Taps() {
@@ -54,12 +70,26 @@ class Recorder::Impl {
   }
 
   void Close() {
+    {
+      std::lock_guard lock(mu_);
+      if (closed_) {
+        if (error_) std::rethrow_exception(error_);
+        return;
+      }
+      closed_ = true;
+      for (auto& c : channels_) c.ended = true;
+    }
+    wake_writer_.notify_all();
+    if (thread_.joinable()) thread_.join();
     std::lock_guard lock(mu_);
-    if (closed_) return;
-    for (auto& c : channels_) c.ended = true;
-    WriteReady(/*force=*/false);
-    closed_ = true;
-    writer_->Close();
+    if (!error_) {
+      try {
+        writer_->Close();
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    }
+    if (error_) std::rethrow_exception(error_);
   }
 
   Stats stats() const {
@@ -90,67 +120,96 @@ class Recorder::Impl {
     p.log_time = stamp < 0 ? 0 : static_cast<uint64_t>(stamp);
     p.sequence = static_cast<uint32_t>(m.message->header.seq);
     c.codec->Encode(*m.message, p.data);  // on the sender's thread, outside the lock
-    std::lock_guard lock(mu_);
+    std::unique_lock lock(mu_);
+    if (error_) std::rethrow_exception(error_);
     if (closed_) return;
+    // Back-pressure on a writer that cannot keep up (the writer forces the order when
+    // the merge is what holds the bytes, so this wait ends).
+    room_.wait(lock, [&] { return buffered_ <= options_.max_buffered_bytes || error_; });
+    if (error_) std::rethrow_exception(error_);
     buffered_ += p.data.size();
     c.queue.push_back(std::move(p));
-    WriteReady(buffered_ > options_.max_buffered_bytes);
+    lock.unlock();
+    wake_writer_.notify_one();
   }
 
   void OnEnd(size_t channel) {
-    std::lock_guard lock(mu_);
-    if (closed_) return;
-    channels_[channel].ended = true;
-    WriteReady(false);
+    {
+      std::lock_guard lock(mu_);
+      channels_[channel].ended = true;
+    }
+    wake_writer_.notify_one();
   }
 
-  // Writes the earliest queued message while the order is decided: every open channel
-  // has a message queued (it cannot send an earlier one... unless its stamps go back,
-  // which keeps the order deterministic all the same). With `force`, writes until the
-  // buffer is back under its bound.
-  void WriteReady(bool force) {
+  // The earliest queued message, if the order is decided: every open channel has a
+  // message queued (a channel's stamps that go back keep the order deterministic all
+  // the same). Past max_buffered_bytes the earliest is taken anyway (counted).
+  ChannelState* Next() {
+    ChannelState* best = nullptr;
+    bool blocked = false;
+    for (auto& c : channels_) {
+      if (c.queue.empty()) {
+        if (!c.ended) blocked = true;
+        continue;
+      }
+      if (!best || c.queue.front().log_time < best->queue.front().log_time) best = &c;
+    }
+    if (!best) return nullptr;
+    if (blocked) {
+      if (buffered_ <= options_.max_buffered_bytes) return nullptr;
+      ++stats_.forced;
+    }
+    return best;
+  }
+
+  void WriterLoop() {
+    std::unique_lock lock(mu_);
     for (;;) {
-      ChannelState* best = nullptr;
-      bool blocked = false;
-      for (auto& c : channels_) {
-        if (c.queue.empty()) {
-          if (!c.ended) blocked = true;
-          continue;
-        }
-        if (!best || c.queue.front().log_time < best->queue.front().log_time) best = &c;
+      ChannelState* c = Next();
+      if (!c) {
+        const bool done =
+            std::all_of(channels_.begin(), channels_.end(),
+                        [](const ChannelState& s) { return s.ended && s.queue.empty(); });
+        if (done && closed_) return;
+        wake_writer_.wait(lock);
+        continue;
       }
-      if (!best) return;
-      if (blocked) {
-        if (!force || buffered_ <= options_.max_buffered_bytes) return;
-        ++stats_.forced;
+      Pending p = std::move(c->queue.front());
+      c->queue.pop_front();
+      const uint16_t id = c->id;
+      lock.unlock();
+      try {
+        writer_->Write(id, p.sequence, p.log_time, p.log_time, p.data);
+      } catch (...) {
+        lock.lock();
+        error_ = std::current_exception();
+        room_.notify_all();
+        return;
       }
-      Pending& p = best->queue.front();
-      writer_->Write(best->id, p.sequence, p.log_time, p.log_time, p.data);
+      lock.lock();
       ++stats_.messages;
       stats_.payload_bytes += p.data.size();
       buffered_ -= p.data.size();
-      best->queue.pop_front();
+      room_.notify_all();
     }
   }
 
   RecorderOptions options_;
   std::vector<ChannelState> channels_;
-  std::unique_ptr<McapWriter> writer_;
+  std::unique_ptr<McapWriter> writer_;  // used by the writer thread, then by Close
   mutable std::mutex mu_;
+  std::condition_variable wake_writer_, room_;
   size_t buffered_ = 0;
   bool closed_ = false;
+  std::exception_ptr error_;
   Stats stats_;
+  std::thread thread_;
 };
 
 Recorder::Recorder(const std::filesystem::path& file, std::vector<RecordedPort> ports,
                    RecorderOptions options)
     : impl_(std::make_unique<Impl>(file, std::move(ports), std::move(options))) {}
-Recorder::~Recorder() {
-  try {
-    impl_->Close();
-  } catch (...) {  // a destructor must not throw; Close() reports to callers who ask
-  }
-}
+Recorder::~Recorder() = default;
 std::vector<engine::PortTap> Recorder::Taps() { return impl_->Taps(); }
 void Recorder::Close() { impl_->Close(); }
 Recorder::Stats Recorder::stats() const { return impl_->stats(); }
