@@ -253,6 +253,61 @@ TEST(PcapReader, ReadsCookedRawAndLoopbackLinkTypes) {
   }
 }
 
+// A minimal pcapng (RFC draft "PCAP Next Generation"): section header, one Ethernet
+// interface with the default µs resolution, one enhanced packet block per frame.
+std::vector<uint8_t> PcapngBytes(
+    const std::vector<std::pair<uint64_t, std::vector<uint8_t>>>& frames) {
+  std::vector<uint8_t> v;
+  Append32(&v, 0x0A0D0D0A);  // section header block
+  Append32(&v, 28);
+  Append32(&v, 0x1A2B3C4D);
+  v.insert(v.end(), {1, 0, 0, 0});                                      // version 1.0
+  v.insert(v.end(), {0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff});  // length unknown
+  Append32(&v, 28);
+  Append32(&v, 1);  // interface description block
+  Append32(&v, 20);
+  v.insert(v.end(), {1, 0, 0, 0});  // LINKTYPE_ETHERNET, reserved
+  Append32(&v, 65535);
+  Append32(&v, 20);
+  for (const auto& [stamp_us, frame] : frames) {
+    const uint32_t padded = (static_cast<uint32_t>(frame.size()) + 3) / 4 * 4;
+    Append32(&v, 6);  // enhanced packet block
+    Append32(&v, 32 + padded);
+    Append32(&v, 0);
+    Append32(&v, static_cast<uint32_t>(stamp_us >> 32));
+    Append32(&v, static_cast<uint32_t>(stamp_us));
+    Append32(&v, static_cast<uint32_t>(frame.size()));
+    Append32(&v, static_cast<uint32_t>(frame.size()));
+    v.insert(v.end(), frame.begin(), frame.end());
+    v.resize(v.size() + padded - frame.size(), 0);
+    Append32(&v, 32 + padded);
+  }
+  return v;
+}
+
+TEST(PcapReader, ReadsPcapngThroughLibpcap) {
+  std::vector<std::pair<uint64_t, std::vector<uint8_t>>> frames;
+  for (uint32_t i = 0; i < 3; ++i) {
+    frames.emplace_back(1'700'000'000'000'000 + i * 553,
+                        EthernetUdpFrame(Datagram(MakePacket({.timestamp_us = i}), 0)));
+  }
+  const auto bytes = PcapngBytes(frames);
+  PcapReader reader(bytes, "capture.pcapng");
+  EXPECT_TRUE(reader.pcapng());
+  const auto datagrams = ReadAll(reader);
+  ASSERT_EQ(datagrams.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(datagrams[i].stamp_ns, static_cast<int64_t>(frames[i].first) * 1000);
+    EXPECT_EQ(datagrams[i].payload, MakePacket({.timestamp_us = static_cast<uint32_t>(i)}));
+  }
+  EXPECT_TRUE(reader.error().empty());
+  // Cut inside the third block: two datagrams, then an error naming the record.
+  PcapReader cut(std::span<const uint8_t>(bytes.data(), bytes.size() - 100), "cut.pcapng");
+  EXPECT_EQ(ReadAll(cut).size(), 2u);
+  EXPECT_THAT(cut.error(), HasSubstr("cut.pcapng: after record 2 (pcapng: byte offsets not "
+                                     "tracked): record 2 is incomplete"));
+}
+
 TEST(PcapWriter, RoundTripsDatagramsAndStamps) {
   for (const bool ns : {false, true}) {
     const std::string path = TempPath(ns ? "ns.pcap" : "us.pcap");

@@ -237,6 +237,42 @@ edges:
   for (size_t k = 0; k < clouds.size(); ++k) ExpectSameCloud(*clouds[k], expected[k].cloud);
 }
 
+// loop: the file is replayed again and again until the graph is stopped. The packets'
+// own clocks repeat, so every pass gives the same revolutions (same sensor stamps).
+TEST_F(VelodyneNodesTest, LoopReplaysUntilStopped) {
+  const engine::LoadResult loaded = Load(R"(
+nodes:
+  src:
+    type: velodyne.pcap_source
+    params:
+      file: ${file}
+      loop: true
+  dec: {type: velodyne.decoder}
+  sink: {type: test.collect}
+edges: [src.packets -> dec.packets, dec.cloud -> sink.cloud]
+)",
+                                         {{"file", kCapture}});
+  ASSERT_TRUE(loaded.ok());
+  engine::Runtime runtime(loaded.graph, {.threads = 2});
+  std::thread stopper([&] {
+    for (int i = 0; i < 3000 && Clouds().size() < 6; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    runtime.RequestStop();
+  });
+  const engine::RunReport r = runtime.Run();
+  stopper.join();
+  EXPECT_TRUE(r.ok);
+  const auto clouds = Clouds();
+  ASSERT_GE(clouds.size(), 6u);
+  const auto expected = LibraryRevolutions();
+  ASSERT_EQ(expected.size(), 2u);
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(clouds[k]->header.stamp_ns, expected[k % 2].cloud.header.stamp_ns) << k;
+    ExpectSameCloud(*clouds[k], expected[k % 2].cloud);
+  }
+}
+
 TEST_F(VelodyneNodesTest, ValidationNamesBadParameters) {
   struct Case {
     std::string yaml;
