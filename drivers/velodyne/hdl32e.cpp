@@ -152,12 +152,18 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
   // Azimuth of each firing: that of its first valid block; -1 if none is valid.
   std::array<int, kBlocksPerPacket> block_azimuth{};
   std::array<int, kBlocksPerPacket> firing_azimuth{};
+  int valid_blocks = 0;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
     const uint8_t* block = p + b * kBlockBytes;
     const uint16_t azimuth = Le16(block + 2);
     const bool valid = Le16(block) == kBlockFlag && azimuth < kAzimuthSteps;
+    valid_blocks += valid;
     if (!valid) ++stats_.bad_blocks;
     block_azimuth[b] = valid ? azimuth : -1;
+  }
+  if (valid_blocks == 0) {  // no azimuth to place anything at
+    info->num_firings = 0;
+    return Status::kDecoded;
   }
   for (int f = 0; f < firings; ++f) {
     firing_azimuth[f] = block_azimuth[f * blocks_per_firing];
@@ -295,7 +301,7 @@ int64_t RevolutionAssembler::SensorStampNs(uint32_t timestamp_us, int64_t receiv
 void RevolutionAssembler::Finish(bool partial, std::vector<Revolution>* done) {
   if (!has_current_) return;
   has_current_ = false;
-  DecoderStats& stats = decoder_.mutable_stats();
+  DecoderStats& stats = decoder_.stats_;
   if (partial) {
     ++stats.partial_revolutions;
     if (!config_.emit_partial) {
@@ -336,7 +342,7 @@ void RevolutionAssembler::Add(std::span<const uint8_t> packet, int64_t receive_s
     offset += from;
   };
 
-  DecoderStats& stats = decoder_.mutable_stats();
+  DecoderStats& stats = decoder_.stats_;
   const int64_t first_firing_ns =
       SensorStampNs(info.timestamp_us, receive_stamp_ns) -
       static_cast<int64_t>(std::llround(info.first_firing_offset_us * 1000.0));

@@ -114,16 +114,18 @@ class PacketDecoder {
 
   // Decodes `packet`, appending its points to *points; never throws for bad bytes. A
   // block with a bad flag is rejected (counted) and the others decoded; a packet of the
-  // wrong size, model or return mode yields no points. Returns the packet's status.
+  // wrong size, model or return mode yields no points, and so does one without a single
+  // valid block (num_firings = 0: its azimuths are unknown). Returns the packet's status.
   DecodedPacket::Status Decode(std::span<const uint8_t> packet, std::vector<msgs::Point>* points,
                                DecodedPacket* info);
 
   const DecoderStats& stats() const { return stats_; }
-  DecoderStats& mutable_stats() { return stats_; }
   const DecoderConfig& config() const { return config_; }
   const Calibration& calibration() const { return calibration_; }
 
  private:
+  friend class RevolutionAssembler;  // adds its counters to stats_
+
   struct LaserTable {
     float cos_vert, sin_vert, vert_offset, horiz_offset, distance_correction;
     float cos_rot, sin_rot;  // of the rotational correction

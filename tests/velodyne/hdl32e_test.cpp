@@ -559,5 +559,36 @@ TEST(RevolutionAssembler, BadPacketsInTheStreamAreSkipped) {
   EXPECT_EQ(noisy.stats().foreign_model, 500u);
 }
 
+// A packet whose every block is bad has no azimuth: it must neither add points nor end
+// a revolution (its firings are not placed at 0°).
+TEST(RevolutionAssembler, APacketOfBadBlocksDoesNotCutTheTurn) {
+  RevolutionAssembler reference({}, {});
+  RevolutionAssembler noisy({}, {});
+  Spin spin(27000);
+  std::vector<Revolution> a, b;
+  auto garbage = MakePacket({});
+  for (int k = 0; k < 12; ++k) garbage[k * 100] = 0;  // flag 0xEE00
+  for (int i = 0; i < 600; ++i) {
+    const auto packet = spin.Next();
+    reference.Add(packet, kHourStart, &a);
+    noisy.Add(packet, kHourStart, &b);
+    if (i % 10 == 0) {
+      garbage[1200] = packet[1200];  // same clock: no time jump either
+      garbage[1201] = packet[1201];
+      garbage[1202] = packet[1202];
+      garbage[1203] = packet[1203];
+      noisy.Add(garbage, kHourStart, &b);
+    }
+  }
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 2u);
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].cloud.points.size(), b[k].cloud.points.size());
+    EXPECT_EQ(a[k].cloud.header.stamp_ns, b[k].cloud.header.stamp_ns);
+  }
+  EXPECT_EQ(noisy.stats().bad_blocks, 60u * 12u);
+  EXPECT_EQ(noisy.stats().points, reference.stats().points);
+}
+
 }  // namespace
 }  // namespace navgraph::velodyne
