@@ -121,11 +121,12 @@ PcapReader::~PcapReader() = default;
 
 void PcapReader::Open(FILE* file) {
   char errbuf[PCAP_ERRBUF_SIZE] = {};
-  // Takes ownership of `file`, also on failure. Nanosecond precision: libpcap scales µs
-  // files up, so one code path serves both.
+  // On success the pcap_t owns `file` (pcap_close closes it); on failure it stays ours.
+  // Nanosecond precision: libpcap scales µs files up, so one code path serves both.
   handle_->pcap =
       pcap_fopen_offline_with_tstamp_precision(file, PCAP_TSTAMP_PRECISION_NANO, errbuf);
   if (handle_->pcap == nullptr) {
+    std::fclose(file);
     throw std::runtime_error(name_ + ": not a readable capture: " + errbuf);
   }
   link_type_ = pcap_datalink(handle_->pcap);

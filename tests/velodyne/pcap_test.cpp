@@ -165,6 +165,17 @@ TEST(PcapReader, UnsupportedLinkTypeNamesIt) {
   }
 }
 
+TEST(PcapReader, HeaderLibpcapRejectsIsNamed) {
+  auto bytes = PcapBytes(1, {});
+  bytes[4] = 9;  // major version 9
+  try {
+    PcapReader reader(bytes, "v9.pcap");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("v9.pcap: not a readable capture: "));
+  }
+}
+
 TEST(PcapReader, MissingFileNamesIt) {
   EXPECT_THROW(
       {
