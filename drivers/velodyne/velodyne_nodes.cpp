@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "navgraph/engine/registry.hpp"
@@ -93,8 +94,28 @@ class PcapSource : public engine::SourceNode {
     return engine::PollResult::kMore;
   }
 
+  // Says what the file held besides the replayed datagrams (first pass), so that a
+  // capture on the wrong port or with fragments is not silently empty.
+  void Close() override {
+    if (!reader_) return;  // Open failed
+    const net::PcapStats& s = first_pass_stats_ ? *first_pass_stats_ : reader_->stats();
+    if (s.datagrams == s.records) return;
+    std::fprintf(
+        stderr,
+        "[velodyne.pcap_source] %s: %llu records, %llu datagrams replayed; skipped: "
+        "%llu other port, %llu non-IPv4, %llu non-UDP, %llu fragments, %llu "
+        "truncated, %llu malformed\n",
+        config_.file.c_str(), static_cast<unsigned long long>(s.records),
+        static_cast<unsigned long long>(s.datagrams), static_cast<unsigned long long>(s.other_port),
+        static_cast<unsigned long long>(s.non_ipv4), static_cast<unsigned long long>(s.non_udp),
+        static_cast<unsigned long long>(s.fragments),
+        static_cast<unsigned long long>(s.truncated_records),
+        static_cast<unsigned long long>(s.malformed));
+  }
+
  private:
   void Reopen() {
+    if (reader_ && !first_pass_stats_) first_pass_stats_ = reader_->stats();
     net::PcapReaderConfig rc;
     rc.destination_port = static_cast<uint16_t>(config_.port);
     reader_ = std::make_unique<net::PcapReader>(config_.file, rc);
@@ -119,6 +140,7 @@ class PcapSource : public engine::SourceNode {
 
   PcapSourceConfig config_;
   std::unique_ptr<net::PcapReader> reader_;
+  std::optional<net::PcapStats> first_pass_stats_;
   bool ended_ = false;
   uint64_t seq_ = 0;
   int64_t first_stamp_ns_ = -1, last_stamp_ns_ = -1, loop_offset_ns_ = 0;
