@@ -114,6 +114,10 @@ PacketDecoder::PacketDecoder(const DecoderConfig& config, const Calibration& cal
     t.ring = calibration.ring[i];
     t.rotated = l.rotational_deg != 0.0 || l.horizontal_offset_m != 0.0;
   }
+  for (int j = 0; j < kHdl32eLasers; ++j) {
+    laser_time_[j] = static_cast<float>(j * kLaserSpacingUs * 1e-6);
+  }
+  packet_points_.resize(kBlocksPerPacket * kHdl32eLasers);
   cos_azimuth_ = Azimuths().cos.data();
   sin_azimuth_ = Azimuths().sin.data();
 }
@@ -170,16 +174,17 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
     if (dual && firing_azimuth[f] < 0) firing_azimuth[f] = block_azimuth[f * 2 + 1];
   }
 
+  // The packet's points are written to packet_points_ without branching on whether a
+  // slot is kept (≈40% of the slots of a real scan are empty or gated, in no pattern a
+  // branch predictor learns), then appended in one copy.
   const size_t start = points->size();
-  // Room for a whole packet, growing geometrically: a caller that appends packet after
-  // packet to one vector must not pay a reallocation per packet.
-  const size_t needed = start + kBlocksPerPacket * kHdl32eLasers;
-  if (points->capacity() < needed) points->reserve(std::max(needed, 2 * points->capacity()));
+  msgs::Point* const buffer = packet_points_.data();
+  size_t n = 0;
   const float min_range = static_cast<float>(config_.min_range);
   const float max_range = static_cast<float>(config_.max_range);
   for (int f = 0; f < firings; ++f) {
     DecodedPacket::Firing& firing = info->firings[f];
-    firing.first_point = static_cast<uint32_t>(points->size());
+    firing.first_point = static_cast<uint32_t>(start + n);
     firing.time = static_cast<float>(f * kFiringCycleUs * 1e-6);
     if (firing_azimuth[f] < 0) {
       // No valid block: the firing keeps an azimuth interpolated from the last one so
@@ -227,20 +232,18 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
                                 ? p + (b - 1) * kBlockBytes
                                 : nullptr;
       const int azimuth0 = block_azimuth[b];
+      const float firing_time = static_cast<float>(f * kFiringCycleUs * 1e-6);
       for (int j = 0; j < kHdl32eLasers; ++j) {
         const uint8_t* slot = block + 4 + j * 3;
         const uint16_t raw = Le16(slot);
-        if (raw == 0) {
-          ++stats_.no_return;
-          continue;
-        }
-        if (twin != nullptr && Le16(twin + 4 + j * 3) == raw) continue;  // same echo twice
         const LaserTable& l = lasers_[j];
         const float range = raw * static_cast<float>(kDistanceUnitM) + l.distance_correction;
-        if (!(range >= min_range && range <= max_range)) {
-          ++stats_.gated;
-          continue;
-        }
+        const bool echo = raw != 0;
+        const bool in_gate = range >= min_range && range <= max_range;
+        // A dual-return twin equal to the first echo is the same echo twice.
+        const bool repeat = twin != nullptr && Le16(twin + 4 + j * 3) == raw;
+        stats_.no_return += !echo;
+        stats_.gated += echo && !in_gate && !repeat;
         const int azimuth = (azimuth0 + (delta * j + 20) / 40) % kAzimuthSteps;
         float cos_a = cos_azimuth_[azimuth];
         float sin_a = sin_azimuth_[azimuth];
@@ -253,17 +256,20 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
         // Appendix C: the beam leaves vert_offset above and horiz_offset beside the
         // axis; xy is the range projected on the horizontal plane.
         const float xy = range * l.cos_vert - l.vert_offset * l.sin_vert;
-        msgs::Point& q = points->emplace_back();
+        msgs::Point& q = buffer[n];
         q.x = xy * cos_a + l.horiz_offset * sin_a;
         q.y = -xy * sin_a + l.horiz_offset * cos_a;
         q.z = range * l.sin_vert + l.vert_offset * l.cos_vert;
         q.intensity = slot[2];
-        q.time = static_cast<float>((f * kFiringCycleUs + j * kLaserSpacingUs) * 1e-6);
+        q.time = firing_time + laser_time_[j];
         q.ring = l.ring;
+        q.label = 0;
+        n += echo && in_gate && !repeat;
       }
     }
   }
-  stats_.points += points->size() - start;
+  points->insert(points->end(), buffer, buffer + n);
+  stats_.points += n;
   return Status::kDecoded;
 }
 

@@ -139,6 +139,8 @@ class PacketDecoder {
   // cos and sin of the 36000 encoder azimuths (0.01° steps), shared by all decoders.
   const float* cos_azimuth_ = nullptr;
   const float* sin_azimuth_ = nullptr;
+  std::array<float, kHdl32eLasers> laser_time_{};  // laser j fires j × 1.152 µs in [s]
+  std::vector<msgs::Point> packet_points_;         // one packet's points, before the copy out
   uint16_t last_delta_ = 0;  // azimuth step between firings seen last [0.01°]
   DecoderStats stats_;
 };
