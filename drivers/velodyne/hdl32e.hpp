@@ -114,16 +114,18 @@ class PacketDecoder {
 
   // Decodes `packet`, appending its points to *points; never throws for bad bytes. A
   // block with a bad flag is rejected (counted) and the others decoded; a packet of the
-  // wrong size, model or return mode yields no points. Returns the packet's status.
+  // wrong size, model or return mode yields no points, and so does one without a single
+  // valid block (num_firings = 0: its azimuths are unknown). Returns the packet's status.
   DecodedPacket::Status Decode(std::span<const uint8_t> packet, std::vector<msgs::Point>* points,
                                DecodedPacket* info);
 
   const DecoderStats& stats() const { return stats_; }
-  DecoderStats& mutable_stats() { return stats_; }
   const DecoderConfig& config() const { return config_; }
   const Calibration& calibration() const { return calibration_; }
 
  private:
+  friend class RevolutionAssembler;  // adds its counters to stats_
+
   struct LaserTable {
     float cos_vert, sin_vert, vert_offset, horiz_offset, distance_correction;
     float cos_rot, sin_rot;  // of the rotational correction
@@ -137,6 +139,8 @@ class PacketDecoder {
   // cos and sin of the 36000 encoder azimuths (0.01° steps), shared by all decoders.
   const float* cos_azimuth_ = nullptr;
   const float* sin_azimuth_ = nullptr;
+  std::array<float, kHdl32eLasers> laser_time_{};  // laser j fires j × 1.152 µs in [s]
+  std::vector<msgs::Point> packet_points_;         // one packet's points, before the copy out
   uint16_t last_delta_ = 0;  // azimuth step between firings seen last [0.01°]
   DecoderStats stats_;
 };
