@@ -3,7 +3,7 @@
 # the source (graphs/hdl32e_live.yaml) or on a recorded log (--replay LOG).
 #   build/navgraph run graphs/ground_removal_hdl32e.yaml [--out DIR] [--set pcap=FILE]
 # Default input: a real HDL-32E capture (MRPT test data, BSD-3) from ../shared/data;
-# its ground lies about 2.3 m below the sensor.
+# its ground lies about 2 m below the sensor (fitted: z = -1.97 m, tilted 1.9 deg).
 navgraph: 1
 description: HDL-32E pcap -> revolutions -> min-max ground removal -> PCD.
 
@@ -25,7 +25,7 @@ nodes:
     params:
       cell_size: 0.5
       max_height_diff: 0.15
-      ground_z_max: -1.8     # the road is ~2.3 m below the sensor: no cell above -1.8 m is ground
+      ground_z_max: -1.5     # the road is ~2 m below the sensor: no cell above -1.5 m is ground
 
   obstacles:
     type: io.cloud_sink

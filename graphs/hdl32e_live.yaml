@@ -22,7 +22,7 @@ nodes:
 
   ground_removal:
     type: perception.ground_removal
-    params: {cell_size: 0.5, max_height_diff: 0.15, ground_z_max: -1.8}
+    params: {cell_size: 0.5, max_height_diff: 0.15, ground_z_max: -1.5}
 
   obstacles:
     type: io.cloud_sink
