@@ -66,7 +66,13 @@ class Player final : public engine::SourceNode {
         loop_span_(loop_span),
         clock_(std::move(clock)) {}
 
-  void Open() override { reader_ = std::make_unique<McapReader>(log_); }
+  // PlanReplay's reader checked the data-section CRC already; chunk CRCs are still
+  // checked as each chunk is read.
+  void Open() override {
+    OpenOptions options;
+    options.verify_data_section_crc = false;
+    reader_ = std::make_unique<McapReader>(log_, options);
+  }
 
   engine::PollResult Poll(engine::Emitter& out, const std::stop_token& stop) override {
     ReadOptions read;
