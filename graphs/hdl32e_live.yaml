@@ -29,6 +29,8 @@ nodes:
     params: {path: "${out}/obstacles", mode: per_frame}
 
 edges:
-  - lidar.packets -> decoder.packets
+  # 1808 packets/s: the default queue of 4 is 2 ms of packets, and a live source drops
+  # the oldest when it is full; 512 rides out 0.28 s of a busy decoder.
+  - {from: lidar.packets, to: decoder.packets, queue: 512}
   - decoder.cloud -> ground_removal.cloud
   - ground_removal.obstacles -> obstacles.cloud

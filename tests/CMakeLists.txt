@@ -50,6 +50,8 @@ navgraph_add_test(record_replay_test record_replay_test.cpp LIBS navgraph::log n
 navgraph_add_test(deskew_test deskew_test.cpp LIBS navgraph::localization)
 navgraph_add_test(run_log_js_test run_log_js_test.cpp LIBS navgraph::mcap nlohmann_json::nlohmann_json)
 add_dependencies(run_log_js_test navgraph)
+navgraph_add_test(live_test live_test.cpp LIBS navgraph::log navgraph::net navgraph::nmea)
+add_dependencies(live_test navgraph)
 navgraph_add_test(codec_test codec_test.cpp LIBS navgraph::log nlohmann_json::nlohmann_json)
 
 add_subdirectory(velodyne)
