@@ -104,9 +104,9 @@ class Player final : public engine::SourceNode {
       return !stop.stop_requested();
     });
     if (pass_ == 0) {
+      // Each issue names the file and the byte offset already.
       for (const auto& issue : reader_->issues())
-        std::fprintf(stderr, "replay %s: at byte %llu: %s\n", log_.c_str(),
-                     static_cast<unsigned long long>(issue.offset), issue.what.c_str());
+        std::fprintf(stderr, "replay: %s\n", issue.what.c_str());
     }
     ++pass_;
     if (stopped || stop.stop_requested() || !options_.loop || loop_span_ == 0)
