@@ -251,6 +251,25 @@ TEST(CodecTest, BadPayloadsAreDecodeErrors) {
   const MessageCodec* raw = FindCodec(engine::TypeOf<msgs::RawPacket>());
   const MessageCodec* grid = FindCodec(engine::TypeOf<msgs::Grid2D>());
   const MessageCodec* pose = FindCodec(engine::TypeOf<msgs::PoseStamped>());
+  const MessageCodec* fix = FindCodec(engine::TypeOf<msgs::GnssFix>());
+  // A valid cloud of one point, then one field at a time made wrong.
+  msgs::PointCloud one;
+  one.points.resize(1);
+  std::vector<uint8_t> bytes;
+  cloud->Encode(one, bytes);
+  const json valid = AsJson(bytes);
+  auto with = [&](const char* key, json value) {
+    json j = valid;
+    j[key] = std::move(value);
+    return j.dump();
+  };
+  json other_fields = valid.at("fields");
+  other_fields[3]["name"] = "reflectivity";
+  msgs::GnssFix g;
+  bytes.clear();
+  fix->Encode(g, bytes);
+  json bad_fix = AsJson(bytes);
+  bad_fix["navgraph"]["satellites"] = 300;
   const std::string stamp = R"("timestamp":{"sec":1,"nsec":2},"frame_id":"f")";
   const std::string fields =
       R"("pose":{"position":{"x":0,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}})";
@@ -263,21 +282,22 @@ TEST(CodecTest, BadPayloadsAreDecodeErrors) {
       {cloud, "{\"timestamp\":", "not a JSON object"},
       {cloud, "[1,2]", "not a JSON object"},
       {cloud, "{" + stamp + "}", "point_stride"},
-      {cloud, "{" + stamp + "," + fields + R"(,"point_stride":16,"fields":[],"data":""})",
-       "24-byte"},
-      {cloud, "{" + stamp + "," + fields + R"(,"point_stride":24,"fields":[],"data":"AAA"})",
-       "multiple of 4"},
-      {cloud, "{" + stamp + "," + fields + R"(,"point_stride":24,"fields":[],"data":"AA*A"})",
-       "invalid base64"},
-      {cloud, "{" + stamp + "," + fields + R"(,"point_stride":24,"fields":[],"data":"AAAA"})",
-       "whole number"},
-      {cloud, "{" + stamp + "," + fields + R"(,"point_stride":"24","fields":[],"data":""})",
-       "foxglove.PointCloud"},
+      {cloud, with("point_stride", 16), "24-byte"},
+      {cloud, with("point_stride", 24.9), "24-byte"},
+      {cloud, with("point_stride", "24"), "24-byte"},
+      {cloud, with("fields", other_fields), "not navgraph's x y z intensity time ring label"},
+      {cloud, with("data", "AAA"), "multiple of 4"},
+      {cloud, with("data", "AA*A"), "invalid base64"},
+      {cloud, with("data", "AAAA"), "whole number"},
+      {cloud, with("timestamp", json{{"sec", 1}, {"nsec", 1'000'000'000}}), "out of range"},
+      {cloud, with("timestamp", json{{"sec", 9223372036LL}, {"nsec", 1}}), "out of range"},
+      {cloud, with("timestamp", json{{"sec", 1.5}, {"nsec", 0}}), "must be integers"},
       {grid,
        "{" + stamp + "," + fields +
            R"(,"column_count":3,"cell_size":{"x":1,"y":1},"row_stride":12,"cell_stride":4,"fields":[],"data":"AAAAAA=="})",
        "not a grid"},
       {pose, "{" + stamp + "," + fields + R"(,"navgraph":{"covariance":[1,2]}})", "36 numbers"},
+      {fix, bad_fix.dump(), "satellites 300"},
       {raw, "", "shorter than"},
       {raw, std::string("\x02") + std::string(18, '\0'), "unknown version"},
       {raw, std::string("\x01") + std::string(16, '\0') + std::string("\xff\x00", 2),
@@ -292,6 +312,30 @@ TEST(CodecTest, BadPayloadsAreDecodeErrors) {
           << e.what() << "\n  payload: " << c.payload;
     }
   }
+}
+
+// A frame id that is not UTF-8 (from a misbehaving driver) is written, with the bad
+// bytes replaced, rather than failing the recording.
+TEST(CodecTest, InvalidUtf8FrameIdIsReplacedNotFatal) {
+  msgs::Imu imu;
+  imu.header.frame_id = "imu\xff\xfe";
+  auto back = RoundTrip(imu);
+  EXPECT_EQ(back->header.frame_id.substr(0, 3), "imu");
+}
+
+TEST(CodecTest, DetectionsAndGridsKeepNaN) {
+  msgs::Detections dets;
+  msgs::Detection d;
+  d.velocity = {NAN, 0, 0};
+  d.score = -INFINITY;  // becomes NaN: JSON has neither
+  dets.detections = {d};
+  auto back = RoundTrip(dets);
+  ASSERT_EQ(back->detections.size(), 1u);
+  EXPECT_TRUE(std::isnan(back->detections[0].velocity[0]));
+  EXPECT_TRUE(std::isnan(back->detections[0].score));
+  msgs::Grid2D grid;
+  grid.resolution = NAN;
+  EXPECT_TRUE(std::isnan(RoundTrip(grid)->resolution));
 }
 
 }  // namespace

@@ -194,12 +194,59 @@ edges:
   runtime.Run();
   const auto seen = seen_->Of("sink");
   ASSERT_GE(seen.size(), 23u);
-  for (size_t i = 1; i < seen.size(); ++i) {
-    EXPECT_GT(seen[i].stamp_ns, seen[i - 1].stamp_ns) << i;
-    EXPECT_NE(seen[i].seq, seen[i - 1].seq) << i;
+  for (size_t i = 0; i < seen.size(); ++i) {
+    // One pass spans the 5 stamps plus one period: the passes continue the 10 Hz
+    // stream, and sequence numbers run on.
+    EXPECT_EQ(seen[i].stamp_ns - seen[0].stamp_ns, static_cast<int64_t>(i) * 100'000'000) << i;
+    EXPECT_EQ(seen[i].seq, i) << i;
   }
-  // One pass spans the 5 stamps plus one period: pass 2 starts 0.5 s after pass 1.
-  EXPECT_EQ(seen[5].stamp_ns - seen[0].stamp_ns, 500'000'000);
+}
+
+TEST_F(RecordReplayTest, LoopOverADurationRepeatsThatWindowExactly) {
+  const auto g = Graph(R"(
+nodes:
+  src: {type: test.source, params: {count: 10, points: 1, rate_hz: 10}}
+  sink: {type: test.sink}
+edges:
+  - src.out -> sink.in
+)");
+  const fs::path log = dir_ / "loop_window.mcap";
+  ASSERT_TRUE(RunGraph(g, log, {{"src", "out"}}, 1).ok);
+  log::ReplayOptions loop;
+  loop.loop = true;
+  loop.start_s = 0.2;
+  loop.duration_s = 0.3;  // stamps 0.2, 0.3, 0.4; the next pass 0.3 s later
+  auto plan = log::PlanReplay(log, g, loop);
+  ASSERT_TRUE(plan.errors.empty()) << plan.errors[0];
+  engine::RunOptions options;
+  options.replace_sources = std::move(plan.sources);
+  {
+    std::lock_guard lock(seen_->mu);
+    seen_->entries.clear();
+  }
+  engine::Runtime runtime(g, options);
+  std::jthread stopper([&] {
+    while (seen_->Of("sink").size() < 9) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    runtime.RequestStop();
+  });
+  runtime.Run();
+  const auto seen = seen_->Of("sink");
+  ASSERT_GE(seen.size(), 9u);
+  for (size_t i = 0; i < 9; ++i) {
+    EXPECT_EQ(seen[i].stamp_ns, 200'000'000 + static_cast<int64_t>(i) * 100'000'000) << i;
+    EXPECT_EQ(seen[i].seq, 2 + i) << i;
+  }
+}
+
+TEST_F(RecordReplayTest, AnEmptyWindowIsAnError) {
+  const auto g = Graph();
+  const fs::path log = dir_ / "empty_window.mcap";
+  ASSERT_TRUE(RunGraph(g, log, {{"src", "out"}, {"imu", "out"}}, 2).ok);
+  log::ReplayOptions late;
+  late.start_s = 1e11;  // far beyond the log, and beyond what fits in ns arithmetic
+  const auto plan = log::PlanReplay(log, g, late);
+  ASSERT_EQ(plan.errors.size(), 1u);
+  EXPECT_THAT(plan.errors[0], HasSubstr("the replay window holds no message"));
 }
 
 TEST_F(RecordReplayTest, ALogThatDoesNotFitTheGraphIsReported) {

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -45,11 +46,24 @@ enum ExitCode {
 std::atomic<bool> g_stop_requested{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
 
+// CLOCK_MONOTONIC of the first signal [ns]; 0 = none yet.
+std::atomic<int64_t> g_first_signal_ns{0};
+static_assert(std::atomic<int64_t>::is_always_lock_free);
+
+// A stop request flushes every sink and closes the log; a second Ctrl-C at least a
+// second later ends the process at once. Signals within that second are the same
+// request (`timeout -s INT` and a terminal both signal the whole process group, so one
+// request can arrive twice).
 extern "C" void OnSignal(int) {
-  g_stop_requested.store(true);
-  // A second Ctrl-C ends the process at once.
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  const int64_t ns = int64_t{now.tv_sec} * 1'000'000'000 + now.tv_nsec;
+  int64_t first = 0;
+  if (g_first_signal_ns.compare_exchange_strong(first, ns)) {
+    g_stop_requested.store(true);
+    return;
+  }
+  if (ns - first >= 1'000'000'000) _exit(130);
 }
 
 ng::Registry MakeRegistry() {
@@ -121,7 +135,12 @@ std::optional<std::vector<navgraph::log::RecordedPort>> RecordedPorts(const ng::
       std::cerr << "navgraph: --record-port expects NODE.PORT, got '" << p << "'\n";
       return std::nullopt;
     }
-    names.emplace_back(p.substr(0, dot), p.substr(dot + 1));
+    const std::pair<std::string, std::string> name{p.substr(0, dot), p.substr(dot + 1)};
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      std::cerr << "navgraph: --record-port " << p << " is given twice\n";
+      return std::nullopt;
+    }
+    names.push_back(name);
   }
   if (names.empty()) {
     for (const auto& p : graph.record.ports) names.emplace_back(p.node, p.port);
@@ -198,6 +217,7 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
       for (const auto& k : plan.kept)
         std::cerr << "replay: node '" << k << "' has nothing in the log and runs as it is\n";
       for (const auto& u : plan.unused) std::cerr << "replay: log topic " << u << " is not used\n";
+      for (const auto& n : plan.notes) std::cerr << "replay: " << n << "\n";
     }
     run.replace_sources = std::move(plan.sources);
   }
@@ -302,19 +322,42 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
 int Info(const std::string& file) {
   try {
     navgraph::log::McapReader reader(file);
-    const auto& st = reader.statistics();
-    const double duration_s =
-        st.message_end_time > st.message_start_time
-            ? static_cast<double>(st.message_end_time - st.message_start_time) * 1e-9
-            : 0.0;
+    // Counts and times from one pass over the messages, not the Statistics record: it
+    // may be missing (it is optional) or describe a file since cut off. Per channel, its
+    // own span: sensors on different clocks share a log, and one global duration would
+    // misstate their rates.
+    struct ChannelTally {
+      uint64_t count = 0, first = UINT64_MAX, last = 0;
+    };
+    std::map<uint16_t, ChannelTally> tally;
+    uint64_t messages = 0, first_time = UINT64_MAX, last_time = 0;
+    reader.ReadMessages({}, [&](const navgraph::log::MessageView& m) {
+      ChannelTally& t = tally[m.channel->id];
+      ++t.count;
+      t.first = std::min(t.first, m.log_time);
+      t.last = std::max(t.last, m.log_time);
+      ++messages;
+      first_time = std::min(first_time, m.log_time);
+      last_time = std::max(last_time, m.log_time);
+      return true;
+    });
+    if (messages == 0) first_time = last_time = 0;
+    const double duration_s = static_cast<double>(last_time - first_time) * 1e-9;
     std::printf("file:     %s (%.1f MB)\n", file.c_str(),
                 static_cast<double>(fs::file_size(file)) / 1e6);
     std::printf("library:  %s\n", reader.library().c_str());
     std::printf("profile:  %s\n", reader.profile().empty() ? "(none)" : reader.profile().c_str());
-    std::printf("messages: %llu\n", static_cast<unsigned long long>(st.message_count));
+    std::printf("messages: %llu\n", static_cast<unsigned long long>(messages));
     std::printf("duration: %.3f s\n", duration_s);
-    std::printf("start:    %.9f\n", static_cast<double>(st.message_start_time) * 1e-9);
-    std::printf("end:      %.9f\n", static_cast<double>(st.message_end_time) * 1e-9);
+    auto stamp = [](uint64_t ns) {
+      char text[40];
+      std::snprintf(text, sizeof text, "%llu.%09llu",
+                    static_cast<unsigned long long>(ns / 1'000'000'000),
+                    static_cast<unsigned long long>(ns % 1'000'000'000));
+      return std::string(text);
+    };
+    std::printf("start:    %s\n", stamp(first_time).c_str());
+    std::printf("end:      %s\n", stamp(last_time).c_str());
     std::printf("chunks:   %zu\n", reader.chunks().size());
     // Per compression: chunk count and sizes, as `mcap info` prints them.
     std::map<std::string, std::array<uint64_t, 3>> by_compression;  // chunks, compressed, raw
@@ -330,29 +373,16 @@ int Info(const std::string& file) {
                   static_cast<double>(agg[1]) / 1e6,
                   agg[2] ? 100.0 * static_cast<double>(agg[1]) / static_cast<double>(agg[2]) : 0.0);
     }
-    // Each channel's own time span: sensors on different clocks share a log, so one
-    // global duration would misstate their rates. One pass over the messages.
-    std::map<uint16_t, std::pair<uint64_t, uint64_t>> span;  // first, last log time
-    reader.ReadMessages({}, [&](const navgraph::log::MessageView& m) {
-      auto [it, fresh] = span.try_emplace(m.channel->id, m.log_time, m.log_time);
-      if (!fresh) {
-        it->second.first = std::min(it->second.first, m.log_time);
-        it->second.second = std::max(it->second.second, m.log_time);
-      }
-      return true;
-    });
     std::printf("channels: %zu\n", reader.channels().size());
     size_t width = 5;
     for (const auto& [id, c] : reader.channels()) width = std::max(width, c.topic.size());
     for (const auto& [id, c] : reader.channels()) {
-      const auto count_it = st.channel_message_counts.find(id);
-      const uint64_t count = count_it == st.channel_message_counts.end() ? 0 : count_it->second;
+      const ChannelTally t = tally.count(id) ? tally.at(id) : ChannelTally{};
+      const uint64_t count = t.count;
       const auto schema = reader.schemas().find(c.schema_id);
       const std::string schema_name =
           schema == reader.schemas().end() ? "(no schema)" : schema->second.name;
-      const auto s = span.find(id);
-      const double seconds =
-          s == span.end() ? 0.0 : static_cast<double>(s->second.second - s->second.first) * 1e-9;
+      const double seconds = count > 1 ? static_cast<double>(t.last - t.first) * 1e-9 : 0.0;
       std::printf("  (%u) %-*s %8llu msgs (%8.2f Hz)  : %s [%s]\n", id, static_cast<int>(width),
                   c.topic.c_str(), static_cast<unsigned long long>(count),
                   seconds > 0 && count > 1 ? static_cast<double>(count - 1) / seconds : 0.0,
@@ -402,9 +432,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "zstd", "lz4"}));
   run->add_option("--replay", args.replay_log,
                   "Replay this MCAP log: its source nodes become players of the recorded ports");
-  run->add_option("--rate", args.rate, "Replay at K times the recorded rate (default 1)")
-      ->check(CLI::PositiveNumber);
-  run->add_flag("--fast", args.fast, "Replay as fast as possible (back-pressure, no drops)");
+  auto* rate =
+      run->add_option("--rate", args.rate, "Replay at K times the recorded rate (default 1)")
+          ->check(CLI::PositiveNumber);
+  auto* fast =
+      run->add_flag("--fast", args.fast, "Replay as fast as possible (back-pressure, no drops)");
+  fast->excludes(rate);
   run->add_option("--start", args.start_s, "Skip the first S seconds of the log")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--duration", args.duration_s, "Replay S seconds of the log")

@@ -407,6 +407,7 @@ class Runtime::Impl {
 
   void Body(NodeRt& n);
   void CloseNode(NodeRt& n);
+  void EndTaps(NodeRt& n);
   void ProcessSet(NodeRt& n, JoinedSet& set, int port, std::vector<Emission>& out);
   void SourceLoop(NodeRt& n);
   void Fail(NodeRt& n, const char* phase, int64_t stamp, const std::string& what, bool stop) {
@@ -595,6 +596,10 @@ void Runtime::Impl::CloseNode(NodeRt& n) {
     Fail(n, "close", -1, CurrentExceptionMessage(), true);
   }
   Drain();
+  if (!n.source) EndTaps(n);  // a source's taps ended with its Poll loop
+}
+
+void Runtime::Impl::EndTaps(NodeRt& n) {
   for (const auto& port : n.taps) {
     for (const PortTap* tap : port) {
       if (!tap->on_end) continue;
@@ -759,6 +764,8 @@ void Runtime::Impl::SourceLoop(NodeRt& n) {
     if (r == PollResult::kEnd) break;
   }
   n.source_finished = true;
+  // A source sends nothing after its loop: a recorder need not wait for it.
+  EndTaps(n);
   {
     std::lock_guard lock(done_mu_);
     --sources_running_;

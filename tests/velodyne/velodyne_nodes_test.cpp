@@ -68,7 +68,9 @@ class VelodyneNodesTest : public ::testing::Test {
     std::string errors;
     for (const auto& d : loaded.errors) errors += d.ToString() + "\n";
     EXPECT_TRUE(loaded.ok()) << errors;
-    engine::Runtime runtime(loaded.graph, {.threads = 2});
+    engine::RunOptions options;
+    options.threads = 2;
+    engine::Runtime runtime(loaded.graph, options);
     std::thread side;
     if (alongside) side = std::thread(alongside);
     engine::RunReport report = runtime.Run();
@@ -253,7 +255,9 @@ edges: [src.packets -> dec.packets, dec.cloud -> sink.cloud]
 )",
                                          {{"file", kCapture}});
   ASSERT_TRUE(loaded.ok());
-  engine::Runtime runtime(loaded.graph, {.threads = 2});
+  engine::RunOptions options;
+  options.threads = 2;
+  engine::Runtime runtime(loaded.graph, options);
   std::thread stopper([&] {
     for (int i = 0; i < 3000 && Clouds().size() < 6; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -90,8 +90,20 @@ json Time(int64_t ns) {
   return {{"sec", sec}, {"nsec", nsec}};
 }
 
+float NumF(const json& j) { return static_cast<float>(Num(j)); }
+
+// {sec, nsec} -> ns: integers, nsec in [0, 1e9), and a sum that fits int64.
 int64_t TimeNs(const json& t) {
-  return t.at("sec").get<int64_t>() * 1'000'000'000 + t.at("nsec").get<int64_t>();
+  const json& sec = t.at("sec");
+  const json& nsec = t.at("nsec");
+  if (!sec.is_number_integer() || !nsec.is_number_integer())
+    throw DecodeError("timestamp: sec and nsec must be integers");
+  const int64_t s = sec.get<int64_t>(), n = nsec.get<int64_t>();
+  constexpr int64_t kMaxSec = INT64_MAX / 1'000'000'000 - 1;
+  if (n < 0 || n >= 1'000'000'000 || s > kMaxSec || s < -kMaxSec)
+    throw DecodeError("timestamp {sec: " + std::to_string(s) + ", nsec: " + std::to_string(n) +
+                      "} is out of range");
+  return s * 1'000'000'000 + n;
 }
 
 json Vec3(const std::array<double, 3>& v) { return {{"x", v[0]}, {"y", v[1]}, {"z", v[2]}}; }
@@ -123,8 +135,9 @@ void HeaderFrom(const json& j, msgs::Header& h) {
   h.frame_id = j.at("frame_id").get<std::string>();
 }
 
+// Invalid UTF-8 in a string (a frame_id from a driver) is replaced, not a failure.
 void Append(const json& j, std::vector<uint8_t>& out) {
-  const std::string text = j.dump();
+  const std::string text = j.dump(-1, ' ', false, json::error_handler_t::replace);
   out.insert(out.end(), text.begin(), text.end());
 }
 
@@ -208,6 +221,11 @@ class PointCloudCodec final : public JsonCodec<msgs::PointCloud> {
   void ToJson(const msgs::PointCloud& m, json& j) const override {
     j["pose"] = IdentityPose();
     j["point_stride"] = sizeof(msgs::Point);
+    ToJsonFields(j);
+    j["data"] = Base64Encode(reinterpret_cast<const uint8_t*>(m.points.data()),
+                             m.points.size() * sizeof(msgs::Point));
+  }
+  static void ToJsonFields(json& j) {
     j["fields"] = json::array({
         {{"name", "x"}, {"offset", offsetof(msgs::Point, x)}, {"type", kFloat32}},
         {{"name", "y"}, {"offset", offsetof(msgs::Point, y)}, {"type", kFloat32}},
@@ -217,13 +235,19 @@ class PointCloudCodec final : public JsonCodec<msgs::PointCloud> {
         {{"name", "ring"}, {"offset", offsetof(msgs::Point, ring)}, {"type", kUint16}},
         {{"name", "label"}, {"offset", offsetof(msgs::Point, label)}, {"type", kUint16}},
     });
-    j["data"] = Base64Encode(reinterpret_cast<const uint8_t*>(m.points.data()),
-                             m.points.size() * sizeof(msgs::Point));
   }
   void FromJson(const json& j, msgs::PointCloud& m) const override {
-    if (j.at("point_stride").get<size_t>() != sizeof(msgs::Point))
-      throw DecodeError("foxglove.PointCloud: point_stride " + j.at("point_stride").dump() +
+    const json& stride = j.at("point_stride");
+    if (!stride.is_number_unsigned() || stride.get<size_t>() != sizeof(msgs::Point))
+      throw DecodeError("foxglove.PointCloud: point_stride " + stride.dump() +
                         " is not navgraph's 24-byte point");
+    // Only navgraph's own layout is read back: a cloud of another tool with the same
+    // stride but other fields would decode into garbage.
+    json expected;
+    ToJsonFields(expected);
+    if (j.at("fields") != expected.at("fields"))
+      throw DecodeError("foxglove.PointCloud: fields " + j.at("fields").dump() +
+                        " are not navgraph's x y z intensity time ring label layout");
     const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
     if (bytes.size() % sizeof(msgs::Point) != 0)
       throw DecodeError("foxglove.PointCloud: " + std::to_string(bytes.size()) +
@@ -322,8 +346,14 @@ class GnssFixCodec final : public JsonCodec<msgs::GnssFix> {
     m.altitude = Num(j.at("altitude"));
     const json& n = j.at("navgraph");
     m.hdop = Num(n.at("hdop"));
-    m.satellites = n.at("satellites").get<uint8_t>();
-    m.status = static_cast<msgs::GnssFix::Status>(n.at("status").get<uint8_t>());
+    const int satellites = n.at("satellites").get<int>();
+    const int status = n.at("status").get<int>();
+    if (satellites < 0 || satellites > 255 ||
+        (status != 0 && status != 1 && status != 2 && status != 4))
+      throw DecodeError("foxglove.LocationFix: satellites " + std::to_string(satellites) +
+                        " or status " + std::to_string(status) + " out of range");
+    m.satellites = static_cast<uint8_t>(satellites);
+    m.status = static_cast<msgs::GnssFix::Status>(status);
     m.has_velocity = n.at("has_velocity").get<bool>();
     m.speed = Num(n.at("speed"));
     m.course = Num(n.at("course"));
@@ -429,7 +459,10 @@ class DetectionsCodec final : public MessageCodec {
                             {"point_indices", d.point_indices}});
     }
     // A SceneUpdate has no header of its own: the message's is kept beside it.
-    json j = {{"deletions", json::array()},
+    // Detection ids restart every frame: delete what the previous update showed
+    // (SceneEntityDeletion type 1 = ALL) rather than leave stale cubes up forever.
+    json j = {{"deletions",
+               json::array({{{"timestamp", Time(m.header.stamp_ns)}, {"type", 1}, {"id", ""}}})},
               {"entities", std::move(entities)},
               {"navgraph",
                {{"timestamp", Time(m.header.stamp_ns)},
@@ -446,10 +479,16 @@ class DetectionsCodec final : public MessageCodec {
       for (const auto& d : n.at("detections")) {
         msgs::Detection det;
         det.id = d.at("id").get<uint32_t>();
-        det.centroid = d.at("centroid").get<std::array<float, 3>>();
-        det.size = d.at("size").get<std::array<float, 3>>();
-        det.velocity = d.at("velocity").get<std::array<float, 3>>();
-        det.score = d.at("score").get<float>();
+        auto vec = [&](const char* key) {
+          const json& v = d.at(key);
+          if (!v.is_array() || v.size() != 3)
+            throw DecodeError(std::string(key) + ": not 3 numbers");
+          return std::array<float, 3>{NumF(v[0]), NumF(v[1]), NumF(v[2])};
+        };
+        det.centroid = vec("centroid");
+        det.size = vec("size");
+        det.velocity = vec("velocity");
+        det.score = NumF(d.at("score"));
         det.label = d.at("label").get<uint16_t>();
         det.point_indices = d.at("point_indices").get<std::vector<uint32_t>>();
         m->detections.push_back(std::move(det));
@@ -492,7 +531,7 @@ class GridCodec final : public JsonCodec<msgs::Grid2D> {
     const json& t = j.at("pose").at("position");
     m.origin = {Num(t.at("x")), Num(t.at("y"))};
     m.width = j.at("column_count").get<uint32_t>();
-    m.resolution = j.at("cell_size").at("x").get<float>();
+    m.resolution = NumF(j.at("cell_size").at("x"));
     const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
     const size_t row = size_t{m.width} * sizeof(float);
     if (j.at("cell_stride").get<size_t>() != sizeof(float) ||

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <mutex>
@@ -50,6 +51,7 @@ struct PortChannel {
   std::string topic;
   int port = 0;
   const MessageCodec* codec = nullptr;
+  uint64_t sequence_span = 1;  // sequences in the window: a loop pass numbers on from there
 };
 
 class Player final : public engine::SourceNode {
@@ -81,6 +83,7 @@ class Player final : public engine::SourceNode {
     read.end_time = window_end_;
     const uint64_t shift = pass_ * loop_span_;
     bool stopped = false;
+    uint64_t delivered = 0;
     reader_->ReadMessages(read, [&](const MessageView& view) {
       const PortChannel* pc = Find(view.channel->id);
       if (!pc) return true;
@@ -98,7 +101,8 @@ class Player final : public engine::SourceNode {
                        static_cast<unsigned long long>(view.log_time), e.what());
         return true;
       }
-      message->header.seq = view.sequence + pass_ * (uint64_t{1} << 32);
+      message->header.seq = view.sequence + pass_ * pc->sequence_span;
+      ++delivered;
       message->header.stamp_ns += static_cast<int64_t>(shift);
       out.EmitTyped(pc->port, engine::TypedMessage{std::move(message), &pc->codec->type()});
       return !stop.stop_requested();
@@ -109,7 +113,8 @@ class Player final : public engine::SourceNode {
         std::fprintf(stderr, "replay: %s\n", issue.what.c_str());
     }
     ++pass_;
-    if (stopped || stop.stop_requested() || !options_.loop || loop_span_ == 0)
+    // A pass that delivered nothing would loop idle forever.
+    if (stopped || stop.stop_requested() || !options_.loop || loop_span_ == 0 || delivered == 0)
       return engine::PollResult::kEnd;
     return engine::PollResult::kMore;
   }
@@ -146,24 +151,29 @@ std::string MetadataOr(const Channel& c, const std::string& key) {
 
 }  // namespace
 
+namespace {
+
+// Seconds to nanoseconds for an offset from the command line, saturating (no UB for
+// absurd values) and rounded (2.01 s is 2'010'000'000 ns, not one less).
+uint64_t OffsetNs(double seconds) {
+  if (!(seconds > 0)) return 0;
+  const double ns = std::round(seconds * 1e9);
+  return ns >= 1.8e19 ? std::numeric_limits<uint64_t>::max() : static_cast<uint64_t>(ns);
+}
+
+uint64_t SaturatingAdd(uint64_t a, uint64_t b) {
+  return a > std::numeric_limits<uint64_t>::max() - b ? std::numeric_limits<uint64_t>::max()
+                                                      : a + b;
+}
+
+}  // namespace
+
 ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec& graph,
                       const ReplayOptions& options) {
   ReplayPlan plan;
   McapReader reader(log);
-  const Statistics& stats = reader.statistics();
-  const uint64_t first = stats.message_start_time;
-  const uint64_t last = stats.message_end_time;
-  const uint64_t start = first + static_cast<uint64_t>(std::max(0.0, options.start_s) * 1e9);
-  const uint64_t end = options.duration_s > 0
-                           ? start + static_cast<uint64_t>(options.duration_s * 1e9)
-                           : std::numeric_limits<uint64_t>::max();
-  // A loop lasts the replayed span plus one mean message interval, so that the first
-  // message of the next pass follows the last one as the next message would have.
-  const uint64_t window_last = std::min(end - 1, last);
-  uint64_t span = window_last > start ? window_last - start : 0;
-  if (stats.message_count > 1 && last > first) span += (last - first) / (stats.message_count - 1);
-  auto clock = std::make_shared<ReplayClock>(start, options.rate);
 
+  // Which node each channel belongs to, and which of the graph's sources it feeds.
   std::map<std::string, std::vector<const Channel*>> by_node;
   for (const auto& [id, channel] : reader.channels()) {
     std::string node = MetadataOr(channel, "navgraph.node");
@@ -173,7 +183,7 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
     }
     by_node[node].push_back(&channel);
   }
-  std::set<std::string> used_nodes;
+  std::map<std::string, std::vector<PortChannel>> players;
   for (const auto& node : graph.nodes) {
     if (!node.type->is_source()) continue;
     auto it = by_node.find(node.name);
@@ -181,8 +191,7 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
       plan.kept.push_back(node.name);
       continue;
     }
-    used_nodes.insert(node.name);
-    std::vector<PortChannel> ports;
+    std::vector<PortChannel>& ports = players[node.name];
     for (const Channel* c : it->second) {
       const std::string port = MetadataOr(*c, "navgraph.port");
       const int index = node.type->OutputIndex(port);
@@ -207,15 +216,94 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
                               " sends " + std::string(node.type->outputs[index].type->name));
         continue;
       }
-      ports.push_back(PortChannel{c->id, c->topic, index, codec});
+      ports.push_back(PortChannel{c->id, c->topic, index, codec, 0});
     }
-    plan.sources[node.name] = [log, name = node.name, ports, options, start, end, span, clock] {
-      return std::make_unique<Player>(log, name, ports, options, start, end, span, clock);
-    };
+    for (const auto& out : node.type->outputs) {
+      const bool logged = std::any_of(ports.begin(), ports.end(), [&](const PortChannel& pc) {
+        return node.type->outputs[pc.port].name == out.name;
+      });
+      if (!logged)
+        plan.notes.push_back("node '" + node.name + "' is replayed but its port '" + out.name +
+                             "' is not in the log: it sends nothing");
+    }
   }
   for (const auto& [node, channels] : by_node) {
-    if (used_nodes.count(node)) continue;
+    if (players.count(node)) continue;
     for (const Channel* c : channels) plan.unused.push_back(c->topic);
+  }
+  if (players.empty() || !plan.errors.empty()) return plan;
+
+  // The time range of what is replayed, from the messages themselves: channels of
+  // other clocks, a missing Statistics record or a cut-off file must not move it.
+  ReadOptions all;
+  std::map<uint16_t, std::pair<uint32_t, uint32_t>> sequences;  // per channel: min, max
+  for (const auto& [node, ports] : players) {
+    for (const auto& pc : ports) all.topics.push_back(pc.topic);
+  }
+  uint64_t first = std::numeric_limits<uint64_t>::max(), last = 0, count = 0;
+  reader.ReadMessages(all, [&](const MessageView& m) {
+    first = std::min(first, m.log_time);
+    last = std::max(last, m.log_time);
+    ++count;
+    return true;
+  });
+  if (count == 0) {
+    plan.errors.push_back("the log holds no message of the replayed channels");
+    return plan;
+  }
+  const uint64_t start = SaturatingAdd(first, OffsetNs(options.start_s));
+  const uint64_t end = options.duration_s > 0 ? SaturatingAdd(start, OffsetNs(options.duration_s))
+                                              : std::numeric_limits<uint64_t>::max();
+  uint64_t in_window = 0, window_first = 0, window_last = 0;
+  ReadOptions window = all;
+  window.start_time = start;
+  window.end_time = end;
+  reader.ReadMessages(window, [&](const MessageView& m) {
+    if (in_window++ == 0) window_first = m.log_time;
+    window_last = std::max(window_last, m.log_time);
+    auto [it, fresh] = sequences.try_emplace(m.channel->id, m.sequence, m.sequence);
+    if (!fresh) {
+      it->second.first = std::min(it->second.first, m.sequence);
+      it->second.second = std::max(it->second.second, m.sequence);
+    }
+    return true;
+  });
+  if (in_window == 0) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the replay window holds no message: the replayed channels span %.3f s "
+                  "(log time %.3f to %.3f)",
+                  static_cast<double>(last - first) * 1e-9, static_cast<double>(first) * 1e-9,
+                  static_cast<double>(last) * 1e-9);
+    plan.errors.push_back(text);
+    return plan;
+  }
+  // A loop pass lasts the window: its duration if given, else from its start to its
+  // last message plus one mean interval (so the next pass follows as the next message
+  // would have).
+  uint64_t span = 0;
+  if (options.duration_s > 0 && end != std::numeric_limits<uint64_t>::max()) {
+    span = end - start;
+  } else {
+    span = window_last - start;
+    if (in_window > 1) span += (window_last - window_first) / (in_window - 1);
+  }
+  if (options.loop && span == 0)
+    plan.notes.push_back("the window holds a single instant: --loop plays it once");
+  auto clock = std::make_shared<ReplayClock>(start, options.rate);
+  for (auto& [node, ports] : players) {
+    for (auto& pc : ports) {
+      const auto it = sequences.find(pc.channel_id);
+      pc.sequence_span =
+          it == sequences.end() ? 1 : uint64_t{it->second.second} - it->second.first + 1;
+      if (options.loop && &pc.codec->type() == &engine::TypeOf<msgs::RawPacket>())
+        plan.notes.push_back("--loop replays " + pc.topic +
+                             " as recorded: the sensor's own clock in the packets repeats each "
+                             "pass (a decoder sees time go back)");
+    }
+    plan.sources[node] = [log, name = node, ports, options, start, end, span, clock] {
+      return std::make_unique<Player>(log, name, ports, options, start, end, span, clock);
+    };
   }
   return plan;
 }

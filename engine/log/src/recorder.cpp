@@ -125,8 +125,9 @@ class Recorder::Impl {
     if (closed_) return;
     // Back-pressure on a writer that cannot keep up (the writer forces the order when
     // the merge is what holds the bytes, so this wait ends).
-    room_.wait(lock, [&] { return buffered_ <= options_.max_buffered_bytes || error_; });
+    room_.wait(lock, [&] { return buffered_ <= options_.max_buffered_bytes || error_ || closed_; });
     if (error_) std::rethrow_exception(error_);
+    if (closed_) return;
     buffered_ += p.data.size();
     c.queue.push_back(std::move(p));
     lock.unlock();

@@ -23,7 +23,9 @@ struct PortTap {
   std::string node;
   std::string port;
   std::function<void(const TypedMessage&)> on_message;
-  std::function<void()> on_end;  // optional: the node closed, the port sends no more
+  // Optional: the port sends no more — for a source when its Poll loop ends, for other
+  // nodes once they have closed.
+  std::function<void()> on_end;
 };
 
 struct RunOptions {

@@ -30,10 +30,14 @@ struct ReplayPlan {
   std::vector<std::string> kept;    // source nodes with nothing in the log: run as they are
   std::vector<std::string> errors;  // e.g. a channel whose type does not match its port
   std::vector<std::string> unused;  // log topics no node of the graph takes
+  std::vector<std::string> notes;   // e.g. a replayed node's port that is not in the log
 };
 
-// Reads the log's channels and matches them to the graph's source nodes. Throws
-// McapError if the log cannot be read at all.
+// Reads the log's channels and matches them to the graph's source nodes; the window
+// (start, duration) and the pacing origin are measured on the replayed channels' own
+// messages (one pass over them), so channels of another clock or a log without
+// statistics do not shift them. An empty window is an error. Throws McapError if the
+// log cannot be read at all.
 ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec& graph,
                       const ReplayOptions& options);
 
