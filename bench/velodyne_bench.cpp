@@ -5,14 +5,24 @@
 //                        cloud): the work of the velodyne.decoder node
 //   Velodyne/DecodeOnly  PacketDecoder alone, the output vector reused
 //   Velodyne/PcapReader  the capture parsed from memory into UDP datagrams (libpcap)
+//   Velodyne/PlainDecode the anchor: a plain decoder of the same packets, written here
+//                        the obvious way (flag check, one sin/cos lookup per block,
+//                        elevation table, 1 m gate, push_back into a reused vector; no
+//                        per-laser azimuth interpolation, no point times, no revolutions)
 //
 // packets_per_second and points_per_second are rates over all iterations. The sensor
 // sends ≈1808 packets/s; the target for Assemble is ≥ 300 × that (542k packets/s).
 //
-// Run: velodyne_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// The machine is shared: compare Assemble with PlainDecode in the same run, e.g.
+//   velodyne_bench --benchmark_min_time=1 --benchmark_repetitions=5
+//                  --benchmark_enable_random_interleaving=true
+//                  --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
+#include <array>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <vector>
@@ -80,6 +90,57 @@ void BM_DecodeOnly(benchmark::State& state) {
   SetRates(state, n_packets, n_points);
 }
 BENCHMARK(BM_DecodeOnly)->Name("Velodyne/DecodeOnly")->Unit(benchmark::kMicrosecond);
+
+// The anchor. Elevations of the HDL-32E in firing order (laser k: -30.67 + 1.33 * j,
+// interleaved as the User's Manual lists them).
+void BM_PlainDecode(benchmark::State& state) {
+  const auto& packets = Packets();
+  std::array<float, 32> cos_el{}, sin_el{};
+  for (int k = 0; k < 32; ++k) {
+    const int j = k % 2 == 0 ? k / 2 : 16 + k / 2;  // -30.67, -9.33, -29.33, -8.00, ...
+    const double el = (-30.67 + 1.3333 * j) * M_PI / 180.0;
+    cos_el[k] = static_cast<float>(std::cos(el));
+    sin_el[k] = static_cast<float>(std::sin(el));
+  }
+  static std::vector<float> cos_az(36000), sin_az(36000);
+  for (int a = 0; a < 36000; ++a) {
+    cos_az[a] = static_cast<float>(std::cos(a * M_PI / 18000.0));
+    sin_az[a] = static_cast<float>(std::sin(a * M_PI / 18000.0));
+  }
+  std::vector<msgs::Point> points;
+  points.reserve(packets.size() * 384);
+  uint64_t n_packets = 0, n_points = 0;
+  for (auto _ : state) {
+    points.clear();
+    for (const auto& p : packets) {
+      const uint8_t* b = p.payload.data();
+      for (int blk = 0; blk < 12; ++blk, b += 100) {
+        if (b[0] != 0xFF || b[1] != 0xEE) continue;
+        uint16_t az;
+        std::memcpy(&az, b + 2, 2);
+        if (az >= 36000) continue;
+        for (int k = 0; k < 32; ++k) {
+          uint16_t raw;
+          std::memcpy(&raw, b + 4 + 3 * k, 2);
+          const float r = raw * 0.002f;
+          if (r < 1.0f) continue;
+          msgs::Point pt;
+          pt.x = r * cos_el[k] * cos_az[az];
+          pt.y = -r * cos_el[k] * sin_az[az];
+          pt.z = r * sin_el[k];
+          pt.intensity = b[4 + 3 * k + 2];
+          pt.ring = static_cast<uint16_t>(k);
+          points.push_back(pt);
+        }
+      }
+    }
+    benchmark::DoNotOptimize(points.data());
+    n_packets += packets.size();
+    n_points += points.size();
+  }
+  SetRates(state, n_packets, n_points);
+}
+BENCHMARK(BM_PlainDecode)->Name("Velodyne/PlainDecode")->Unit(benchmark::kMicrosecond);
 
 void BM_PcapReader(benchmark::State& state) {
   std::ifstream in(kCapture, std::ios::binary);

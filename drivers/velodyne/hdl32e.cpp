@@ -244,7 +244,10 @@ DecodedPacket::Status PacketDecoder::Decode(std::span<const uint8_t> packet,
         const bool repeat = twin != nullptr && Le16(twin + 4 + j * 3) == raw;
         stats_.no_return += !echo;
         stats_.gated += echo && !in_gate && !repeat;
-        const int azimuth = (azimuth0 + (delta * j + 20) / 40) % kAzimuthSteps;
+        // azimuth0 < 36000 and the step below one firing's: one conditional subtract
+        // instead of a modulo.
+        int azimuth = azimuth0 + (delta * j + 20) / 40;
+        azimuth -= azimuth >= kAzimuthSteps ? kAzimuthSteps : 0;
         float cos_a = cos_azimuth_[azimuth];
         float sin_a = sin_azimuth_[azimuth];
         if (l.rotated) {  // angle a - rot: cos(a - r) and sin(a - r)
