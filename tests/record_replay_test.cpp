@@ -99,6 +99,29 @@ class RecordReplayTest : public ::testing::Test {
     return report;
   }
 
+  // Replays `log` with `options` (a loop) until the sink has seen `count` messages, then
+  // stops the run as Ctrl-C would; returns what the sink saw.
+  std::vector<testing::Recorder::Entry> ReplayUntil(const engine::GraphSpec& g, const fs::path& log,
+                                                    const log::ReplayOptions& options,
+                                                    size_t count) {
+    auto plan = log::PlanReplay(log, g, options);
+    EXPECT_TRUE(plan.errors.empty()) << plan.errors[0];
+    engine::RunOptions run;
+    run.replace_sources = std::move(plan.sources);
+    {
+      std::lock_guard lock(seen_->mu);
+      seen_->entries.clear();
+    }
+    engine::Runtime runtime(g, run);
+    std::jthread stopper([&] {
+      while (seen_->Of("sink").size() < count)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      runtime.RequestStop();
+    });
+    runtime.Run();
+    return seen_->Of("sink");
+  }
+
   engine::Registry registry_;
   std::shared_ptr<testing::Recorder> seen_ = std::make_shared<testing::Recorder>();
   fs::path dir_ = fs::path(::testing::TempDir()) / "navgraph_record_replay_test";
@@ -179,20 +202,7 @@ edges:
   ASSERT_TRUE(RunGraph(g, log, {{"src", "out"}}, 1).ok);
   log::ReplayOptions loop;
   loop.loop = true;
-  auto plan = log::PlanReplay(log, g, loop);
-  engine::RunOptions options;
-  options.replace_sources = std::move(plan.sources);
-  {
-    std::lock_guard lock(seen_->mu);
-    seen_->entries.clear();
-  }
-  engine::Runtime runtime(g, options);
-  std::jthread stopper([&] {
-    while (seen_->Of("sink").size() < 23) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    runtime.RequestStop();
-  });
-  runtime.Run();
-  const auto seen = seen_->Of("sink");
+  const auto seen = ReplayUntil(g, log, loop, 23);
   ASSERT_GE(seen.size(), 23u);
   for (size_t i = 0; i < seen.size(); ++i) {
     // One pass spans the 5 stamps plus one period: the passes continue the 10 Hz
@@ -216,21 +226,7 @@ edges:
   loop.loop = true;
   loop.start_s = 0.2;
   loop.duration_s = 0.3;  // stamps 0.2, 0.3, 0.4; the next pass 0.3 s later
-  auto plan = log::PlanReplay(log, g, loop);
-  ASSERT_TRUE(plan.errors.empty()) << plan.errors[0];
-  engine::RunOptions options;
-  options.replace_sources = std::move(plan.sources);
-  {
-    std::lock_guard lock(seen_->mu);
-    seen_->entries.clear();
-  }
-  engine::Runtime runtime(g, options);
-  std::jthread stopper([&] {
-    while (seen_->Of("sink").size() < 9) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    runtime.RequestStop();
-  });
-  runtime.Run();
-  const auto seen = seen_->Of("sink");
+  const auto seen = ReplayUntil(g, log, loop, 9);
   ASSERT_GE(seen.size(), 9u);
   for (size_t i = 0; i < 9; ++i) {
     EXPECT_EQ(seen[i].stamp_ns, 200'000'000 + static_cast<int64_t>(i) * 100'000'000) << i;

@@ -2,7 +2,7 @@
 # gnss.* source nodes (adapter). See drivers/README.md.
 navgraph_add_library(NAME nmea
   SOURCES sentence.cpp decoder.cpp
-  PUBLIC_LINK navgraph::msgs
+  PUBLIC_LINK navgraph::msgs navgraph::stream
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 
 navgraph_add_library(NAME nmea_nodes

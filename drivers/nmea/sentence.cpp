@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "stream/checked_line.hpp"
+
 namespace navgraph::nmea {
 namespace {
 
@@ -14,24 +16,6 @@ struct Reject {
 };
 
 std::string Quote(std::string_view s) { return "'" + std::string(s) + "'"; }
-
-int HexValue(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
-}
-
-std::vector<std::string_view> Split(std::string_view s) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = s.find(',', start);
-    out.push_back(s.substr(start, comma - start));
-    if (comma == std::string_view::npos) return out;
-    start = comma + 1;
-  }
-}
 
 // Field access by the 1-based field number used in the NMEA tables (0 is the address).
 class Fields {
@@ -197,11 +181,7 @@ Rmc ParseRmc(const Fields& f) {
 
 }  // namespace
 
-uint8_t Checksum(std::string_view body) {
-  uint8_t sum = 0;
-  for (char c : body) sum ^= static_cast<uint8_t>(c);
-  return sum;
-}
+uint8_t Checksum(std::string_view body) { return stream::XorChecksum(body); }
 
 int32_t DaysFromCivil(int year, unsigned month, unsigned day) {
   year -= month <= 2;
@@ -215,39 +195,11 @@ int32_t DaysFromCivil(int year, unsigned month, unsigned day) {
 ParseOutcome ParseSentence(std::string_view line, const ParserConfig& config) {
   ParseOutcome out;
   try {
-    // NMEA 0183 allows printable ASCII only (0x20..0x7E); anything else is line noise.
-    for (size_t i = 0; i < line.size(); ++i) {
-      const auto c = static_cast<unsigned char>(line[i]);
-      if (c < 0x20 || c > 0x7e) {
-        char what[64];
-        std::snprintf(what, sizeof what, "non-printable byte 0x%02X at column %zu", c, i + 1);
-        throw Reject{what};
-      }
-    }
-    if (line.empty() || line[0] != '$') {
-      throw Reject{"not an NMEA sentence (does not start with '$')"};
-    }
-    std::string_view body = line.substr(1);
-    const size_t star = body.rfind('*');
-    if (star != std::string_view::npos) {
-      const std::string_view hex = body.substr(star + 1);
-      body = body.substr(0, star);
-      if (hex.size() != 2 || HexValue(hex[0]) < 0 || HexValue(hex[1]) < 0) {
-        throw Reject{"checksum " + Quote(hex) + " is not two hex digits"};
-      }
-      const int expected = HexValue(hex[0]) * 16 + HexValue(hex[1]);
-      const int actual = Checksum(body);
-      if (expected != actual) {
-        char what[64];
-        std::snprintf(what, sizeof what,
-                      "bad checksum: the sentence says %02X, its bytes give %02X", expected,
-                      actual);
-        throw Reject{what};
-      }
-    } else if (config.require_checksum) {
-      throw Reject{"missing checksum '*hh'"};
-    }
-    std::vector<std::string_view> fields = Split(body);
+    const stream::Unwrapped framed =
+        stream::UnwrapChecked(line, config.require_checksum, "an NMEA sentence", "sentence");
+    if (!framed.ok()) throw Reject{framed.error};
+    const std::string_view body = framed.body;
+    std::vector<std::string_view> fields = stream::SplitFields(body);
     const std::string_view address = fields[0];
     Sentence s;
     if (address.size() >= 2 && address[0] == 'P') {

@@ -3,7 +3,7 @@
 # imu.* source nodes (adapter). See drivers/README.md.
 navgraph_add_library(NAME odometry
   SOURCES protocol.cpp decoders.cpp dead_reckoning.cpp
-  PUBLIC_LINK navgraph::msgs
+  PUBLIC_LINK navgraph::msgs navgraph::stream
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 
 navgraph_add_library(NAME odometry_nodes

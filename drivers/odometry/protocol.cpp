@@ -5,36 +5,14 @@
 #include <cstdio>
 #include <vector>
 
+#include "stream/checked_line.hpp"
+
 namespace navgraph::odometry {
 namespace {
 
 struct Reject {
   std::string message;
 };
-
-int HexValue(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
-}
-
-uint8_t Xor(std::string_view body) {
-  uint8_t sum = 0;
-  for (char c : body) sum ^= static_cast<uint8_t>(c);
-  return sum;
-}
-
-std::vector<std::string_view> Split(std::string_view s) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = s.find(',', start);
-    out.push_back(s.substr(start, comma - start));
-    if (comma == std::string_view::npos) return out;
-    start = comma + 1;
-  }
-}
 
 std::string FieldError(std::string_view type, size_t i, std::string_view name,
                        std::string_view value, std::string_view why) {
@@ -91,35 +69,11 @@ const char* RecordTypeName(RecordType t) {
 RecordOutcome ParseRecord(std::string_view line, bool require_checksum) {
   RecordOutcome out;
   try {
-    for (size_t i = 0; i < line.size(); ++i) {
-      const auto c = static_cast<unsigned char>(line[i]);
-      if (c < 0x20 || c > 0x7e) {
-        char what[64];
-        std::snprintf(what, sizeof what, "non-printable byte 0x%02X at column %zu", c, i + 1);
-        throw Reject{what};
-      }
-    }
-    if (line.empty() || line[0] != '$') throw Reject{"not a record (does not start with '$')"};
-    std::string_view body = line.substr(1);
-    const size_t star = body.rfind('*');
-    if (star != std::string_view::npos) {
-      const std::string_view hex = body.substr(star + 1);
-      body = body.substr(0, star);
-      if (hex.size() != 2 || HexValue(hex[0]) < 0 || HexValue(hex[1]) < 0) {
-        throw Reject{"checksum '" + std::string(hex) + "' is not two hex digits"};
-      }
-      const int expected = HexValue(hex[0]) * 16 + HexValue(hex[1]);
-      const int actual = Xor(body);
-      if (expected != actual) {
-        char what[64];
-        std::snprintf(what, sizeof what, "bad checksum: the line says %02X, its bytes give %02X",
-                      expected, actual);
-        throw Reject{what};
-      }
-    } else if (require_checksum) {
-      throw Reject{"missing checksum '*hh'"};
-    }
-    const std::vector<std::string_view> f = Split(body);
+    const stream::Unwrapped framed =
+        stream::UnwrapChecked(line, require_checksum, "a record", "line");
+    if (!framed.ok()) throw Reject{framed.error};
+    const std::string_view body = framed.body;
+    const std::vector<std::string_view> f = stream::SplitFields(body);
     const std::string_view type = f[0];
     Record r;
     if (type == "ODOM") {
@@ -211,7 +165,7 @@ std::string FormatRecord(const Record& r) {
     }
   }
   char sum[4];
-  std::snprintf(sum, sizeof sum, "%02X", Xor(buf));
+  std::snprintf(sum, sizeof sum, "%02X", stream::XorChecksum(buf));
   return std::string("$") + buf + "*" + sum;
 }
 
