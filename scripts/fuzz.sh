@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (ASan+UBSan, coverage) in build-fuzz/ and runs
 # one of them: scripts/fuzz.sh TARGET [SECONDS] [extra libFuzzer flags...]
-# Targets: graph_loader_fuzz, hdl32e_packet_fuzz, pcap_reader_fuzz, mcap_reader_fuzz.
+# Targets: graph_loader_fuzz, hdl32e_packet_fuzz, pcap_reader_fuzz, mcap_reader_fuzz,
+# nmea_decoder_fuzz, odometry_protocol_fuzz (docs/testing.md).
 # New inputs go to build-fuzz/corpus/TARGET; crashes to build-fuzz/crashes/. The seed
 # corpus tests/fuzz/corpus/TARGET is also replayed once by ctest in the normal build.
 set -euo pipefail
