@@ -16,5 +16,6 @@ CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithD
 cmake --build "$build" --target "$target"
 exe=$(find "$build" -type f -name "$target" -perm -u+x | head -1)
 mkdir -p "$build/corpus/$target" "$build/crashes"
-exec "$exe" -max_total_time="$seconds" -artifact_prefix="$build/crashes/" "$@" \
+# A hang is a finding too: 30 s per input (libFuzzer waits 20 min by default).
+exec "$exe" -max_total_time="$seconds" -timeout=30 -artifact_prefix="$build/crashes/" "$@" \
   "$build/corpus/$target" "tests/fuzz/corpus/$target"
