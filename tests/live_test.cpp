@@ -171,10 +171,9 @@ TEST(LiveTest, FourDriversLiveThenReplayedGiveTheSameRevolutions) {
   EXPECT_EQ(counts["/lidar/packets"], 500u);
   EXPECT_EQ(counts["/odom/odom"], static_cast<uint64_t>(lines));
   EXPECT_EQ(counts["/gyro/imu"], static_cast<uint64_t>(lines));
-  // The last epoch may still wait for its successor (a live decoder cannot know the
-  // epoch is over until the next sentence comes).
-  EXPECT_GE(counts["/gnss/fix"], static_cast<uint64_t>(fixes - 1));
-  EXPECT_LE(counts["/gnss/fix"], static_cast<uint64_t>(fixes));
+  // The last epoch waited for a successor that never came; the driver's Flush at the
+  // stop sent it.
+  EXPECT_EQ(counts["/gnss/fix"], static_cast<uint64_t>(fixes));
 
   // A live source drops its oldest packets when the graph falls behind (the log keeps
   // them all): the comparison below needs a run without drops.

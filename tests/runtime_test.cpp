@@ -106,6 +106,24 @@ edges:
 
 INSTANTIATE_TEST_SUITE_P(Threads, ParallelOrderTest, ::testing::Values(1, 2, 4));
 
+// What a source still holds when its input ends (a GNSS epoch waiting for its last
+// sentence) goes out through Flush, before the graph closes, in sequence.
+TEST_F(RuntimeTest, SourceFlushEmitsWhatTheSourceHeld) {
+  const GraphSpec g = Graph(R"(
+nodes:
+  src: {type: test.source, params: {count: 5, flush: 2}}
+  a: {type: test.pass, concurrency: parallel}
+  sink: {type: test.sink}
+edges: [src.out -> a.in, a.out -> sink.in]
+)");
+  const RunReport r = Run(g);
+  EXPECT_TRUE(r.ok);
+  const auto seen = recorder_->Of("sink");
+  ASSERT_EQ(seen.size(), 7u);
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i].seq, i);
+  EXPECT_EQ(Stats(r, "src").emitted, 7u);
+}
+
 TEST_F(RuntimeTest, FanOutDeliversToEveryConsumer) {
   const GraphSpec g = Graph(R"(
 nodes:

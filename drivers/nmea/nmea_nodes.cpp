@@ -90,6 +90,13 @@ class NmeaSource : public engine::SourceNode {
     return engine::PollResult::kMore;
   }
 
+  // A live stream stopped with Ctrl-C still holds its last epoch: emit it.
+  void Flush(engine::Emitter& out) override {
+    fixes_.clear();
+    decoder_.Flush(fixes_);
+    for (msgs::GnssFix& fix : fixes_) out.Emit(0, std::make_shared<msgs::GnssFix>(std::move(fix)));
+  }
+
   void Close() override {
     if (!source_) return;
     const DecoderStats& d = decoder_.stats();

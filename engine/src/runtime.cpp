@@ -763,6 +763,12 @@ void Runtime::Impl::SourceLoop(NodeRt& n) {
     n.calls.fetch_add(1, std::memory_order_relaxed);
     if (r == PollResult::kEnd) break;
   }
+  try {
+    n.source->Flush(emitter);
+  } catch (...) {
+    n.errors.fetch_add(1, std::memory_order_relaxed);
+    Fail(n, "flush", -1, CurrentExceptionMessage(), n.spec->on_error == OnError::kStop);
+  }
   n.source_finished = true;
   // A source sends nothing after its loop: a recorder need not wait for it.
   EndTaps(n);

@@ -17,6 +17,7 @@ struct SourceConfig {
   int points = 1;          // points per cloud
   double period_ms = 0.0;  // wall time between messages (live sources)
   int throw_at = -1;       // Poll throws at this index
+  int flush = 0;           // messages Flush emits after the last one (continuing seq)
 };
 
 engine::ConfigBinder<SourceConfig> SourceBinder() {
@@ -26,7 +27,8 @@ engine::ConfigBinder<SourceConfig> SourceBinder() {
       .Param("offset_s", &SourceConfig::offset_s, "s", "stamp offset")
       .Param("points", &SourceConfig::points, "", "points per cloud", AtLeast(0))
       .Param("period_ms", &SourceConfig::period_ms, "ms", "wall time between messages", AtLeast(0))
-      .Param("throw_at", &SourceConfig::throw_at, "", "index at which Poll throws");
+      .Param("throw_at", &SourceConfig::throw_at, "", "index at which Poll throws")
+      .Param("flush", &SourceConfig::flush, "", "messages emitted by Flush", AtLeast(0));
   return b;
 }
 
@@ -42,16 +44,23 @@ class CountingSource : public engine::SourceNode {
     }
     if (c_.period_ms > 0)
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(c_.period_ms));
+    EmitNext(out);
+    return engine::PollResult::kMore;
+  }
+  void Flush(engine::Emitter& out) override {
+    for (int k = 0; k < c_.flush; ++k) EmitNext(out);
+  }
+
+ private:
+  void EmitNext(engine::Emitter& out) {
     auto m = std::make_shared<Msg>();
     m->header.seq = i_;
     m->header.stamp_ns = std::llround((c_.offset_s + i_ / c_.rate_hz) * 1e9);
     if constexpr (std::is_same_v<Msg, msgs::PointCloud>) m->points.resize(c_.points);
     ++i_;
     out.Emit(0, std::move(m));
-    return engine::PollResult::kMore;
   }
 
- private:
   SourceConfig c_;
   int i_ = 0;
 };

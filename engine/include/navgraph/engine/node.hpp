@@ -129,6 +129,10 @@ class SourceNode {
   virtual ~SourceNode() = default;
   virtual void Open() {}
   virtual PollResult Poll(Emitter& out, const std::stop_token& stop) = 0;
+  // Called once after the Poll loop ends (end of input, a stop or a failure), before
+  // Close: emit what the source still holds, e.g. a GNSS epoch that waited for a
+  // sentence that will not come. What it emits reaches the graph like any message.
+  virtual void Flush(Emitter& out) { (void)out; }
   virtual void Close() {}
 };
 

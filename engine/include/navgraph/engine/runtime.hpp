@@ -49,7 +49,7 @@ struct NodeError {
   std::string node;
   std::string kind;
   int64_t stamp_ns = -1;  // stamp of the message being processed, -1 if none
-  std::string phase;      // "open", "process", "poll", "close"
+  std::string phase;      // "open", "process", "poll", "flush", "close", "record"
   std::string what;
   std::string ToString() const;
 };
