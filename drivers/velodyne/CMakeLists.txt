@@ -1,7 +1,7 @@
 # drivers/velodyne — HDL-32E packets -> points -> revolutions, and its node adapters;
 # see drivers/README.md. tinyxml2 and yaml-cpp are private (calibration files only).
 navgraph_add_library(NAME velodyne
-  SOURCES calibration.cpp hdl32e.cpp
+  SOURCES calibration.cpp hdl32e.cpp hdl32e_encoder.cpp
   PUBLIC_LINK navgraph::msgs
   PRIVATE_LINK tinyxml2 yaml-cpp
   INCLUDE_DIRS ${DRIVERS_INCLUDE})

@@ -9,6 +9,7 @@ navgraph_add_test(velodyne_hdl32e_test hdl32e_test.cpp
   LIBS navgraph::velodyne navgraph::net Eigen3::Eigen)
 navgraph_add_test(velodyne_nodes_test velodyne_nodes_test.cpp
   LIBS navgraph::velodyne_nodes navgraph::velodyne navgraph::net navgraph::engine)
+navgraph_add_test(velodyne_encoder_test encoder_test.cpp LIBS navgraph::velodyne navgraph::net)
 foreach(t velodyne_pcap_test velodyne_calibration_test velodyne_hdl32e_test velodyne_nodes_test)
   target_include_directories(${t} PRIVATE ${VELODYNE_TEST_DIR})
 endforeach()
