@@ -1,6 +1,8 @@
 #include "odometry/decoders.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 
 namespace navgraph::odometry {
@@ -40,21 +42,40 @@ std::string Validate(const WheelConfig& c) {
   return "";
 }
 
+namespace {
+
+// The common start of both decoders: counts the line, parses it, and returns the Issue
+// of a rejected line; a valid line of another type is counted as skipped and leaves
+// `parsed.record` empty.
+std::optional<Issue> Admit(std::string_view text, uint64_t line_number, bool require_checksum,
+                           std::initializer_list<RecordType> types, DecoderStats& stats,
+                           RecordOutcome& parsed) {
+  ++stats.lines;
+  parsed = ParseRecord(text, require_checksum);
+  if (!parsed.record) {
+    ++stats.rejected;
+    return Issue{line_number, std::move(parsed.error)};
+  }
+  if (std::find(types.begin(), types.end(), parsed.record->type) == types.end()) {
+    ++stats.skipped;
+    parsed.record.reset();
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 WheelDecoder::WheelDecoder(WheelConfig config) : config_(std::move(config)) {}
 
 std::optional<Issue> WheelDecoder::Feed(std::string_view text, uint64_t line_number,
                                         int64_t receive_ns, std::vector<msgs::WheelOdometry>& out) {
-  ++stats_.lines;
-  RecordOutcome parsed = ParseRecord(text, config_.require_checksum);
-  if (!parsed.record) {
-    ++stats_.rejected;
-    return Issue{line_number, std::move(parsed.error)};
+  RecordOutcome parsed;
+  if (auto rejected = Admit(text, line_number, config_.require_checksum,
+                            {RecordType::kOdom, RecordType::kWspd}, stats_, parsed)) {
+    return rejected;
   }
+  if (!parsed.record) return std::nullopt;  // the other decoder's line
   const Record& r = *parsed.record;
-  if (r.type != RecordType::kOdom && r.type != RecordType::kWspd) {
-    ++stats_.skipped;
-    return std::nullopt;
-  }
   if (r.type == RecordType::kOdom) {
     const int bits = config_.counter_bits;
     // A raw value must fit the counter, as unsigned or as two's complement.
@@ -127,17 +148,13 @@ ImuDecoder::ImuDecoder(ImuConfig config) : config_(std::move(config)) {}
 
 std::optional<Issue> ImuDecoder::Feed(std::string_view text, uint64_t line_number,
                                       int64_t receive_ns, std::vector<msgs::Imu>& out) {
-  ++stats_.lines;
-  RecordOutcome parsed = ParseRecord(text, config_.require_checksum);
-  if (!parsed.record) {
-    ++stats_.rejected;
-    return Issue{line_number, std::move(parsed.error)};
+  RecordOutcome parsed;
+  if (auto rejected = Admit(text, line_number, config_.require_checksum,
+                            {RecordType::kGyro, RecordType::kImu}, stats_, parsed)) {
+    return rejected;
   }
+  if (!parsed.record) return std::nullopt;  // the other decoder's line
   const Record& r = *parsed.record;
-  if (r.type != RecordType::kGyro && r.type != RecordType::kImu) {
-    ++stats_.skipped;
-    return std::nullopt;
-  }
   if (last_stamp_us_ && r.stamp_us <= *last_stamp_us_) {
     ++stats_.rejected;
     ++stats_.time_backwards;

@@ -240,14 +240,15 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
   for (const auto& [node, ports] : players) {
     for (const auto& pc : ports) all.topics.push_back(pc.topic);
   }
-  uint64_t first = std::numeric_limits<uint64_t>::max(), last = 0, count = 0;
+  // Messages come in log-time order: the first one delivered is the earliest.
+  uint64_t first = 0;
+  bool any = false;
   reader.ReadMessages(all, [&](const MessageView& m) {
-    first = std::min(first, m.log_time);
-    last = std::max(last, m.log_time);
-    ++count;
-    return true;
+    first = m.log_time;
+    any = true;
+    return false;
   });
-  if (count == 0) {
+  if (!any) {
     plan.errors.push_back("the log holds no message of the replayed channels");
     return plan;
   }
@@ -269,6 +270,11 @@ ReplayPlan PlanReplay(const std::filesystem::path& log, const engine::GraphSpec&
     return true;
   });
   if (in_window == 0) {
+    uint64_t last = first;  // only for the message: one more pass, on the error path
+    reader.ReadMessages(all, [&](const MessageView& m) {
+      last = std::max(last, m.log_time);
+      return true;
+    });
     char text[200];
     std::snprintf(text, sizeof text,
                   "the replay window holds no message: the replayed channels span %.3f s "
