@@ -291,9 +291,7 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
       if (code == kOk) code = kOutputFailed;
     }
   }
-  const bool profile = args.profile;
-  const bool quiet = args.quiet;
-  if (profile) {
+  if (args.profile) {
     try {
       const fs::path dir = fs::path(out) / "profile";
       fs::create_directories(dir);
@@ -306,7 +304,7 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
         fs::rename(tmp, dir / "stats.json");
       }
       runtime.WriteTrace(dir / "trace.json");
-      if (!quiet)
+      if (!args.quiet)
         std::cerr << "profile: " << (dir / "stats.json").string() << ", "
                   << (dir / "trace.json").string() << " (open the trace in ui.perfetto.dev)\n";
     } catch (const std::exception& e) {
