@@ -7,3 +7,4 @@ add_subdirectory(velodyne)   # HDL-32E packets -> revolutions
 add_subdirectory(stream)     # line streams over TCP/UDP/files
 add_subdirectory(nmea)       # GNSS NMEA 0183
 add_subdirectory(odometry)   # wheel encoders, gyro/IMU
+add_subdirectory(sim)         # the simulator: world, crowd, robot, sensors

@@ -57,6 +57,7 @@ navgraph_add_test(codec_test codec_test.cpp LIBS navgraph::log nlohmann_json::nl
 add_subdirectory(velodyne)
 add_subdirectory(sensors)
 add_subdirectory(log)
+add_subdirectory(sim)
 add_subdirectory(fuzz)
 
 # find_package(navgraph) works for a project outside this tree.

@@ -39,10 +39,45 @@ enum class PointLabel : uint16_t {
   kVehicle = 6,
   kPedestrian = 7,
   kCurb = 8,
+  // Finer classes of the simulator's ground truth (drivers/sim); kGround..kCurb above
+  // keep their meaning. Ground-like: kGround, kRoad, kSidewalk, kGrass, kGravel,
+  // kCrossing. Obstacles: the rest.
+  kRoad = 9,       // asphalt carriageway
+  kSidewalk = 10,  // raised pavement (top surface)
+  kGrass = 11,
+  kGravel = 12,
+  kCrossing = 13,  // painted pedestrian crossing on the road
+  kBollard = 14,
+  kBench = 15,
+  kTrunk = 16,  // a tree's trunk (its crown is kVegetation)
 };
+
+// True for the labels of traversable ground surfaces (the curb is an obstacle).
+constexpr bool IsGroundLabel(uint16_t label) {
+  switch (static_cast<PointLabel>(label)) {
+    case PointLabel::kGround:
+    case PointLabel::kRoad:
+    case PointLabel::kSidewalk:
+    case PointLabel::kGrass:
+    case PointLabel::kGravel:
+    case PointLabel::kCrossing:
+      return true;
+    default:
+      return false;
+  }
+}
 
 struct PointCloud : Message {
   std::vector<Point> points;
+};
+
+// Ground truth of a simulated revolution (drivers/sim): the returns the sensor sent,
+// in the same order and frame as the decoder outputs them, Point::label = the class of
+// the surface hit (PointLabel) and instances[i] = the id of the object hit (0 = none;
+// the ids of buildings, props and pedestrians are listed in the world's ground truth).
+struct LabeledCloud : Message {
+  std::vector<Point> points;
+  std::vector<uint32_t> instances;  // one per point
 };
 
 // A datagram exactly as a sensor sent it (e.g. one 1206-byte HDL-32E data packet),

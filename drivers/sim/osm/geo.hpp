@@ -1,0 +1,34 @@
+#pragma once
+
+// The local metric frame of a world (x east, y north, metres) and WGS84, with PROJ.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+namespace navgraph::sim {
+
+class LocalFrame {
+ public:
+  // A transverse Mercator frame centred on (latitude, longitude) [deg], scale 1: its
+  // PROJ string is "+proj=tmerc +lat_0=.. +lon_0=.. +k=1 +x_0=0 +y_0=0 +ellps=WGS84".
+  // Throws std::runtime_error with PROJ's message if PROJ cannot build it.
+  LocalFrame(double latitude, double longitude);
+  ~LocalFrame();
+  LocalFrame(LocalFrame&&) noexcept;
+  LocalFrame& operator=(LocalFrame&&) noexcept;
+
+  const std::string& projection() const;
+  double latitude() const;
+  double longitude() const;
+  // WGS84 (latitude, longitude) [deg] -> local (x east, y north) [m].
+  Eigen::Vector2d Forward(double latitude, double longitude) const;
+  // Local (x, y) [m] -> WGS84 (latitude, longitude) [deg].
+  Eigen::Vector2d Inverse(const Eigen::Vector2d& xy) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace navgraph::sim
