@@ -3,7 +3,7 @@
 # the real formats. Each folder is a plain library; sim_nodes is the engine adapter.
 set(SIM_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
-foreach(part world osm crowd robot)
+foreach(part world mesh osm crowd robot)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
