@@ -257,6 +257,75 @@ class PointCloudCodec final : public JsonCodec<msgs::PointCloud> {
   }
 };
 
+// navgraph.LabeledCloud: a foxglove.PointCloud-shaped payload (pose, stride, fields,
+// data) whose 28-byte points are navgraph's 24-byte Point followed by the uint32
+// instance id, so that the simulator's ground truth opens as a cloud colourable by class
+// or instance in Foxglove's raw-message view and comes back exactly.
+class LabeledCloudCodec final : public JsonCodec<msgs::LabeledCloud> {
+ public:
+  static constexpr size_t kStride = sizeof(msgs::Point) + sizeof(uint32_t);
+  std::string_view schema_name() const override { return "navgraph.LabeledCloud"; }
+  std::string schema_data() const override {
+    return ObjectSchema("navgraph.LabeledCloud",
+                        R"("pose":)" + PoseSchema() +
+                            R"(,"point_stride":{"type":"integer","minimum":0},"fields":)" +
+                            PackedFieldsSchema() +
+                            R"(,"data":{"type":"string","contentEncoding":"base64"})");
+  }
+
+ protected:
+  static constexpr int kUint16 = 3, kUint32 = 5, kFloat32 = 7;
+  static json Fields() {
+    return json::array({
+        {{"name", "x"}, {"offset", offsetof(msgs::Point, x)}, {"type", kFloat32}},
+        {{"name", "y"}, {"offset", offsetof(msgs::Point, y)}, {"type", kFloat32}},
+        {{"name", "z"}, {"offset", offsetof(msgs::Point, z)}, {"type", kFloat32}},
+        {{"name", "intensity"}, {"offset", offsetof(msgs::Point, intensity)}, {"type", kFloat32}},
+        {{"name", "time"}, {"offset", offsetof(msgs::Point, time)}, {"type", kFloat32}},
+        {{"name", "ring"}, {"offset", offsetof(msgs::Point, ring)}, {"type", kUint16}},
+        {{"name", "label"}, {"offset", offsetof(msgs::Point, label)}, {"type", kUint16}},
+        {{"name", "instance"}, {"offset", sizeof(msgs::Point)}, {"type", kUint32}},
+    });
+  }
+  void ToJson(const msgs::LabeledCloud& m, json& j) const override {
+    if (m.instances.size() != m.points.size())
+      throw std::invalid_argument("LabeledCloud: " + std::to_string(m.instances.size()) +
+                                  " instance ids for " + std::to_string(m.points.size()) +
+                                  " points");
+    j["pose"] = IdentityPose();
+    j["point_stride"] = kStride;
+    j["fields"] = Fields();
+    std::vector<uint8_t> bytes(m.points.size() * kStride);
+    for (size_t i = 0; i < m.points.size(); ++i) {
+      std::memcpy(bytes.data() + i * kStride, &m.points[i], sizeof(msgs::Point));
+      std::memcpy(bytes.data() + i * kStride + sizeof(msgs::Point), &m.instances[i],
+                  sizeof(uint32_t));
+    }
+    j["data"] = Base64Encode(bytes.data(), bytes.size());
+  }
+  void FromJson(const json& j, msgs::LabeledCloud& m) const override {
+    const json& stride = j.at("point_stride");
+    if (!stride.is_number_unsigned() || stride.get<size_t>() != kStride)
+      throw DecodeError("navgraph.LabeledCloud: point_stride " + stride.dump() +
+                        " is not 28 bytes");
+    if (j.at("fields") != Fields())
+      throw DecodeError("navgraph.LabeledCloud: fields " + j.at("fields").dump() +
+                        " are not x y z intensity time ring label instance");
+    const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
+    if (bytes.size() % kStride != 0)
+      throw DecodeError("navgraph.LabeledCloud: " + std::to_string(bytes.size()) +
+                        " data bytes are not a whole number of points");
+    const size_t n = bytes.size() / kStride;
+    m.points.resize(n);
+    m.instances.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      std::memcpy(&m.points[i], bytes.data() + i * kStride, sizeof(msgs::Point));
+      std::memcpy(&m.instances[i], bytes.data() + i * kStride + sizeof(msgs::Point),
+                  sizeof(uint32_t));
+    }
+  }
+};
+
 class ImuCodec final : public JsonCodec<msgs::Imu> {
  public:
   std::string_view schema_name() const override { return "navgraph.Imu"; }
@@ -624,6 +693,7 @@ const std::vector<std::unique_ptr<MessageCodec>>& Codecs() {
     v->push_back(std::make_unique<PathCodec>());
     v->push_back(std::make_unique<DetectionsCodec>());
     v->push_back(std::make_unique<GridCodec>());
+    v->push_back(std::make_unique<LabeledCloudCodec>());
     return v;
   }();
   return *codecs;
