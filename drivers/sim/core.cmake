@@ -3,7 +3,7 @@
 find_package(embree 3 REQUIRED CONFIG)
 
 navgraph_add_library(NAME sim_core
-  SOURCES core/raycast.cpp core/lidar.cpp
+  SOURCES core/raycast.cpp core/lidar.cpp core/ground_truth.cpp
   PUBLIC_LINK navgraph::sim_world navgraph::velodyne Eigen3::Eigen
   PRIVATE_LINK embree
   INCLUDE_DIRS ${SIM_INCLUDE})

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "sim/core/ground_truth.hpp"
 #include "sim/core/lidar.hpp"
 #include "sim/core/raycast.hpp"
 #include "velodyne/hdl32e.hpp"
@@ -191,6 +192,56 @@ TEST(SimLidar, DarkFarGrazingSurfacesDropOut) {
   }
   EXPECT_GT(lowest_returns, 0.95 * firings);
   EXPECT_LT(grazing_returns, 0.2 * firings);
+}
+
+TEST(SimGroundTruth, LabelsFollowTheDecodersPointsAndAgreeWithGeometry) {
+  const double wall = 15.0, height = 1.5;
+  RayCaster caster(GroundAndWall(wall));
+  LidarConfig config;
+  config.mount = {0, 0, height};
+  Hdl32eSim lidar(config, int64_t{1'780'000'000} * 1'000'000'000);
+  const velodyne::AssemblerConfig assembler;
+  const velodyne::DecoderConfig decoder;
+  LabeledRevolutions truth(assembler, decoder, lidar.calibration());
+  velodyne::RevolutionAssembler plain(assembler, decoder, lidar.calibration());
+  std::vector<msgs::LabeledCloud> labeled;
+  std::vector<velodyne::Revolution> clouds;
+  for (int p = 0; p < 181 * 3 + 10; ++p) {
+    LidarPacket packet;
+    lidar.Next(
+        caster, [&](double t) { return Fixed(t, height); }, &packet);
+    const int64_t receive = int64_t{1'780'000'000} * 1'000'000'000 +
+                            static_cast<int64_t>(packet.last_firing * 1e9) + 100'000;
+    truth.Add(packet, receive, &labeled);
+    plain.Add(packet.data, receive, &clouds);
+  }
+  ASSERT_EQ(labeled.size(), clouds.size());
+  ASSERT_GE(labeled.size(), 2u);  // the first revolution is partial (dropped)
+  for (size_t r = 0; r < labeled.size(); ++r) {
+    const auto& a = labeled[r];
+    const auto& b = clouds[r].cloud;
+    ASSERT_EQ(a.header.stamp_ns, b.header.stamp_ns);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    ASSERT_EQ(a.instances.size(), a.points.size());
+    int ground = 0, walls = 0;
+    for (size_t i = 0; i < a.points.size(); ++i) {
+      const msgs::Point& p = a.points[i];
+      ASSERT_EQ(p.x, b.points[i].x);
+      ASSERT_EQ(p.intensity, b.points[i].intensity);
+      if (p.label == kGround) {
+        EXPECT_NEAR(p.z, -height, 0.1);
+        EXPECT_EQ(a.instances[i], 7u);
+        ++ground;
+      } else {
+        ASSERT_EQ(p.label, kWall);
+        EXPECT_NEAR(p.x, wall, 0.1);
+        EXPECT_EQ(a.instances[i], 9u);
+        ++walls;
+      }
+    }
+    EXPECT_GT(ground, 10000);
+    EXPECT_GT(walls, 1000);
+  }
 }
 
 }  // namespace
