@@ -5,6 +5,7 @@
 #include "nmea/register.hpp"
 #include "odometry/register.hpp"
 #include "perception/register.hpp"
+#include "sim/core/register.hpp"
 #include "velodyne/register.hpp"
 
 namespace navgraph {
@@ -16,6 +17,7 @@ void RegisterAllNodes(engine::Registry& registry) {
   velodyne::RegisterVelodyneNodes(registry);
   nmea::RegisterGnssNodes(registry);
   odometry::RegisterOdometryNodes(registry);
+  sim::RegisterSimNodes(registry);
 }
 
 }  // namespace navgraph

@@ -37,7 +37,7 @@ TEST(CodecTest, EveryMessageTypeHasACodecFindableBySchema) {
       &engine::TypeOf<msgs::Imu>(),       &engine::TypeOf<msgs::WheelOdometry>(),
       &engine::TypeOf<msgs::GnssFix>(),   &engine::TypeOf<msgs::PoseStamped>(),
       &engine::TypeOf<msgs::Path>(),      &engine::TypeOf<msgs::Detections>(),
-      &engine::TypeOf<msgs::Grid2D>(),    &engine::TypeOf<msgs::LabeledCloud>()};
+      &engine::TypeOf<msgs::Grid2D>(),    &engine::TypeOf<msgs::PointLabels>()};
   for (const auto* type : types) {
     const MessageCodec* codec = FindCodec(*type);
     ASSERT_NE(codec, nullptr) << type->name;
@@ -100,30 +100,27 @@ TEST(CodecTest, PointCloudIsAFoxglovePointCloudAndExact) {
   EXPECT_EQ(j.at("fields")[5].at("type"), 3);  // UINT16
 }
 
-TEST(CodecTest, LabeledCloudKeepsPointsAndInstances) {
-  msgs::LabeledCloud c;
+TEST(CodecTest, PointLabelsKeepLabelsAndInstances) {
+  msgs::PointLabels c;
   c.header = SomeHeader();
   for (int i = 0; i < 101; ++i) {
-    msgs::Point p;
-    p.x = std::cos(i) * 7.f;
-    p.label = static_cast<uint16_t>(i % 17);
-    c.points.push_back(p);
+    c.labels.push_back(static_cast<uint16_t>(i % 17));
     c.instances.push_back(0x40000000u + static_cast<uint32_t>(i));
   }
   std::vector<uint8_t> bytes;
   auto d = RoundTrip(c, &bytes);
-  ASSERT_EQ(d->points.size(), c.points.size());
-  EXPECT_EQ(std::memcmp(d->points.data(), c.points.data(), c.points.size() * sizeof(msgs::Point)),
-            0);
+  EXPECT_EQ(d->header.stamp_ns, c.header.stamp_ns);
+  EXPECT_EQ(d->header.frame_id, c.header.frame_id);
+  EXPECT_EQ(d->labels, c.labels);
   EXPECT_EQ(d->instances, c.instances);
-  const json j = AsJson(bytes);
-  EXPECT_EQ(j.at("point_stride"), 28);
-  EXPECT_EQ(j.at("fields")[7].at("name"), "instance");
-  // Instances and points must pair up.
+  const MessageCodec* codec = FindCodec(engine::TypeOf<msgs::PointLabels>());
+  // A cut message is an error, not a short read.
+  bytes.pop_back();
+  EXPECT_THROW(codec->Decode(bytes), DecodeError);
+  // Labels and instances must pair up.
   c.instances.pop_back();
   std::vector<uint8_t> out;
-  EXPECT_THROW(FindCodec(engine::TypeOf<msgs::LabeledCloud>())->Encode(c, out),
-               std::invalid_argument);
+  EXPECT_THROW(codec->Encode(c, out), std::invalid_argument);
 }
 
 TEST(CodecTest, EmptyCloudRoundTrips) {

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+
 #include <array>
 #include <atomic>
 #include <csignal>
@@ -27,6 +28,7 @@
 #include "navgraph/log/player.hpp"
 #include "navgraph/log/recorder.hpp"
 #include "register_all.hpp"
+#include "sim_command.hpp"
 
 namespace {
 
@@ -457,6 +459,33 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   record->add_flag("-q,--quiet", rec_args.quiet, "No progress line and no summary table");
 
+  navgraph::cli::SimArgs sim_args;
+  auto* sim = app.add_subcommand(
+      "sim", "Simulate a scenario (world, robot, HDL-32E, odometry, gyro, GNSS) into a log, or live");
+  sim->add_option("scenario", sim_args.scenario, "Scenario YAML file (graphs/scenarios/)")
+      ->required();
+  sim->add_option("--out", sim_args.out_dir, "Output directory (default: out/sim)");
+  sim->add_option("--set", sim_args.sets, "Set a scenario variable: NAME=VALUE (repeatable)");
+  sim->add_flag("--live", sim_args.live,
+                "Serve the sensors at real time over the network instead of writing a log");
+  sim->add_option("--rate", sim_args.rate, "--live: K times real time (default 1)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--duration", sim_args.duration,
+                  "Simulate S seconds (default: the scenario's; 0 = to the route's end)")
+      ->check(CLI::NonNegativeNumber);
+  sim->add_flag("--no-pcap", sim_args.no_pcap, "Do not write lidar.pcap");
+  sim->add_flag("--no-png", sim_args.no_png, "Do not draw world.png");
+  sim->add_option("--compression", sim_args.compression, "Log compression: zstd (default), lz4, none")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}));
+  sim->add_option("--lidar-url", sim_args.lidar_url, "--live: HDL-32E packets to (udp://ADDR:PORT)");
+  sim->add_option("--wheel-url", sim_args.wheel_url, "--live: $ODOM lines to (udp://ADDR:PORT)");
+  sim->add_option("--gyro-url", sim_args.gyro_url, "--live: $GYRO lines to (udp://ADDR:PORT)");
+  sim->add_option("--gnss-listen", sim_args.gnss_listen,
+                  "--live: serve NMEA on (tcp-listen://ADDR:PORT; \"\" = off)");
+  sim->add_option("--command-url", sim_args.command_url,
+                  "--live: accept a planner's $CMD lines on (udp://ADDR:PORT)");
+  sim->add_flag("-q,--quiet", sim_args.quiet, "No progress and no summary");
+
   auto* info = app.add_subcommand("info", "Describe an MCAP log: topics, counts, rates, duration");
   info->add_option("log", log_file, "MCAP file")->required();
 
@@ -485,6 +514,11 @@ int main(int argc, char** argv) {
   if (*run) return Run(args, registry);
   if (*record) return Run(rec_args, registry);
   if (*info) return Info(log_file);
+  if (*sim) {
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    return navgraph::cli::RunSim(sim_args, &g_stop_requested);
+  }
 
   if (*validate) {
     const auto options = MakeLoadOptions(sets, out_dir);

@@ -204,38 +204,39 @@ TEST(SimGroundTruth, LabelsFollowTheDecodersPointsAndAgreeWithGeometry) {
   const velodyne::DecoderConfig decoder;
   LabeledRevolutions truth(assembler, decoder, lidar.calibration());
   velodyne::RevolutionAssembler plain(assembler, decoder, lidar.calibration());
-  std::vector<msgs::LabeledCloud> labeled;
-  std::vector<velodyne::Revolution> clouds;
+  std::vector<msgs::PointLabels> labels;
+  std::vector<velodyne::Revolution> twins, clouds;
   for (int p = 0; p < 181 * 3 + 10; ++p) {
     LidarPacket packet;
-    lidar.Next(
-        caster, [&](double t) { return Fixed(t, height); }, &packet);
+    lidar.Next(caster, [&](double t) { return Fixed(t, height); }, &packet);
     const int64_t receive = int64_t{1'780'000'000} * 1'000'000'000 +
                             static_cast<int64_t>(packet.last_firing * 1e9) + 100'000;
-    truth.Add(packet, receive, &labeled);
+    truth.Add(packet, receive, &labels, &twins);
     plain.Add(packet.data, receive, &clouds);
   }
-  ASSERT_EQ(labeled.size(), clouds.size());
-  ASSERT_GE(labeled.size(), 2u);  // the first revolution is partial (dropped)
-  for (size_t r = 0; r < labeled.size(); ++r) {
-    const auto& a = labeled[r];
+  ASSERT_EQ(labels.size(), clouds.size());
+  ASSERT_EQ(twins.size(), clouds.size());
+  ASSERT_GE(labels.size(), 2u);  // the first revolution is partial (dropped)
+  for (size_t r = 0; r < labels.size(); ++r) {
+    const auto& l = labels[r];
     const auto& b = clouds[r].cloud;
-    ASSERT_EQ(a.header.stamp_ns, b.header.stamp_ns);
-    ASSERT_EQ(a.points.size(), b.points.size());
-    ASSERT_EQ(a.instances.size(), a.points.size());
+    // The labels pair with the plain decoder's cloud: same stamp, same count.
+    ASSERT_EQ(l.header.stamp_ns, b.header.stamp_ns);
+    ASSERT_EQ(l.labels.size(), b.points.size());
+    ASSERT_EQ(l.instances.size(), b.points.size());
+    ASSERT_EQ(twins[r].cloud.points.size(), b.points.size());
     int ground = 0, walls = 0;
-    for (size_t i = 0; i < a.points.size(); ++i) {
-      const msgs::Point& p = a.points[i];
-      ASSERT_EQ(p.x, b.points[i].x);
-      ASSERT_EQ(p.intensity, b.points[i].intensity);
-      if (p.label == kGround) {
+    for (size_t i = 0; i < b.points.size(); ++i) {
+      const msgs::Point& p = b.points[i];
+      ASSERT_EQ(twins[r].cloud.points[i].x, p.x);
+      if (l.labels[i] == kGround) {
         EXPECT_NEAR(p.z, -height, 0.1);
-        EXPECT_EQ(a.instances[i], 7u);
+        EXPECT_EQ(l.instances[i], 7u);
         ++ground;
       } else {
-        ASSERT_EQ(p.label, kWall);
+        ASSERT_EQ(l.labels[i], kWall);
         EXPECT_NEAR(p.x, wall, 0.1);
-        EXPECT_EQ(a.instances[i], 9u);
+        EXPECT_EQ(l.instances[i], 9u);
         ++walls;
       }
     }

@@ -25,7 +25,8 @@ uint16_t LabeledRevolutions::TruthId(uint16_t label, uint32_t instance) {
 }
 
 void LabeledRevolutions::Add(const LidarPacket& packet, int64_t receive_ns,
-                             std::vector<msgs::LabeledCloud>* done) {
+                             std::vector<msgs::PointLabels>* done,
+                             std::vector<velodyne::Revolution>* clouds) {
   std::array<uint8_t, velodyne::kPacketBytes> low = packet.data, high = packet.data;
   for (int slot = 0; slot < kSlotsPerPacket; ++slot) {
     const uint16_t id =
@@ -43,33 +44,27 @@ void LabeledRevolutions::Add(const LidarPacket& packet, int64_t receive_ns,
   high_.Add(high, receive_ns, &high_done_);
   if (real_done_.size() != low_done_.size() || real_done_.size() != high_done_.size())
     throw std::logic_error("sim ground truth: the twin decoders fell out of step");
-  for (size_t i = 0; i < real_done_.size(); ++i)
+  for (size_t i = 0; i < real_done_.size(); ++i) {
     done->push_back(Join(real_done_[i], low_done_[i], high_done_[i]));
+    if (clouds) clouds->push_back(std::move(real_done_[i]));
+  }
 }
 
-std::optional<msgs::LabeledCloud> LabeledRevolutions::Flush() {
-  auto real = real_.Flush();
-  auto low = low_.Flush();
-  auto high = high_.Flush();
-  if (!real || !low || !high) return std::nullopt;
-  return Join(*real, *low, *high);
-}
-
-msgs::LabeledCloud LabeledRevolutions::Join(velodyne::Revolution& real,
-                                            const velodyne::Revolution& low,
-                                            const velodyne::Revolution& high) const {
+msgs::PointLabels LabeledRevolutions::Join(const velodyne::Revolution& real,
+                                           const velodyne::Revolution& low,
+                                           const velodyne::Revolution& high) const {
   const auto& points = real.cloud.points;
   if (points.size() != low.cloud.points.size() || points.size() != high.cloud.points.size())
     throw std::logic_error("sim ground truth: twin revolutions differ in size");
-  msgs::LabeledCloud out;
+  msgs::PointLabels out;
   out.header = real.cloud.header;
-  out.points = std::move(real.cloud.points);
-  out.instances.resize(out.points.size());
-  for (size_t i = 0; i < out.points.size(); ++i) {
+  out.labels.resize(points.size());
+  out.instances.resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
     const auto id = static_cast<size_t>(low.cloud.points[i].intensity) |
                     static_cast<size_t>(high.cloud.points[i].intensity) << 8;
     const auto& [label, instance] = truth_.at(id);
-    out.points[i].label = label;
+    out.labels[i] = label;
     out.instances[i] = instance;
   }
   return out;

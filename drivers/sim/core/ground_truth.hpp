@@ -30,14 +30,15 @@ class LabeledRevolutions {
                      const velodyne::DecoderConfig& decoder,
                      const velodyne::Calibration& calibration);
 
-  // Adds a packet received at `receive_ns`; appends the revolutions it completes.
-  void Add(const LidarPacket& packet, int64_t receive_ns, std::vector<msgs::LabeledCloud>* done);
-  std::optional<msgs::LabeledCloud> Flush();
+  // Adds a packet received at `receive_ns`; appends the labels of the revolutions it
+  // completes (and, if `clouds` is given, the decoded revolutions themselves).
+  void Add(const LidarPacket& packet, int64_t receive_ns, std::vector<msgs::PointLabels>* done,
+           std::vector<velodyne::Revolution>* clouds = nullptr);
 
  private:
   uint16_t TruthId(uint16_t label, uint32_t instance);
-  msgs::LabeledCloud Join(velodyne::Revolution& real, const velodyne::Revolution& low,
-                          const velodyne::Revolution& high) const;
+  msgs::PointLabels Join(const velodyne::Revolution& real, const velodyne::Revolution& low,
+                         const velodyne::Revolution& high) const;
 
   velodyne::RevolutionAssembler real_, low_, high_;
   std::map<std::pair<uint16_t, uint32_t>, uint16_t> ids_;

@@ -257,75 +257,6 @@ class PointCloudCodec final : public JsonCodec<msgs::PointCloud> {
   }
 };
 
-// navgraph.LabeledCloud: a foxglove.PointCloud-shaped payload (pose, stride, fields,
-// data) whose 28-byte points are navgraph's 24-byte Point followed by the uint32
-// instance id, so that the simulator's ground truth opens as a cloud colourable by class
-// or instance in Foxglove's raw-message view and comes back exactly.
-class LabeledCloudCodec final : public JsonCodec<msgs::LabeledCloud> {
- public:
-  static constexpr size_t kStride = sizeof(msgs::Point) + sizeof(uint32_t);
-  std::string_view schema_name() const override { return "navgraph.LabeledCloud"; }
-  std::string schema_data() const override {
-    return ObjectSchema("navgraph.LabeledCloud",
-                        R"("pose":)" + PoseSchema() +
-                            R"(,"point_stride":{"type":"integer","minimum":0},"fields":)" +
-                            PackedFieldsSchema() +
-                            R"(,"data":{"type":"string","contentEncoding":"base64"})");
-  }
-
- protected:
-  static constexpr int kUint16 = 3, kUint32 = 5, kFloat32 = 7;
-  static json Fields() {
-    return json::array({
-        {{"name", "x"}, {"offset", offsetof(msgs::Point, x)}, {"type", kFloat32}},
-        {{"name", "y"}, {"offset", offsetof(msgs::Point, y)}, {"type", kFloat32}},
-        {{"name", "z"}, {"offset", offsetof(msgs::Point, z)}, {"type", kFloat32}},
-        {{"name", "intensity"}, {"offset", offsetof(msgs::Point, intensity)}, {"type", kFloat32}},
-        {{"name", "time"}, {"offset", offsetof(msgs::Point, time)}, {"type", kFloat32}},
-        {{"name", "ring"}, {"offset", offsetof(msgs::Point, ring)}, {"type", kUint16}},
-        {{"name", "label"}, {"offset", offsetof(msgs::Point, label)}, {"type", kUint16}},
-        {{"name", "instance"}, {"offset", sizeof(msgs::Point)}, {"type", kUint32}},
-    });
-  }
-  void ToJson(const msgs::LabeledCloud& m, json& j) const override {
-    if (m.instances.size() != m.points.size())
-      throw std::invalid_argument("LabeledCloud: " + std::to_string(m.instances.size()) +
-                                  " instance ids for " + std::to_string(m.points.size()) +
-                                  " points");
-    j["pose"] = IdentityPose();
-    j["point_stride"] = kStride;
-    j["fields"] = Fields();
-    std::vector<uint8_t> bytes(m.points.size() * kStride);
-    for (size_t i = 0; i < m.points.size(); ++i) {
-      std::memcpy(bytes.data() + i * kStride, &m.points[i], sizeof(msgs::Point));
-      std::memcpy(bytes.data() + i * kStride + sizeof(msgs::Point), &m.instances[i],
-                  sizeof(uint32_t));
-    }
-    j["data"] = Base64Encode(bytes.data(), bytes.size());
-  }
-  void FromJson(const json& j, msgs::LabeledCloud& m) const override {
-    const json& stride = j.at("point_stride");
-    if (!stride.is_number_unsigned() || stride.get<size_t>() != kStride)
-      throw DecodeError("navgraph.LabeledCloud: point_stride " + stride.dump() +
-                        " is not 28 bytes");
-    if (j.at("fields") != Fields())
-      throw DecodeError("navgraph.LabeledCloud: fields " + j.at("fields").dump() +
-                        " are not x y z intensity time ring label instance");
-    const auto bytes = Base64Decode(j.at("data").get_ref<const std::string&>(), "data");
-    if (bytes.size() % kStride != 0)
-      throw DecodeError("navgraph.LabeledCloud: " + std::to_string(bytes.size()) +
-                        " data bytes are not a whole number of points");
-    const size_t n = bytes.size() / kStride;
-    m.points.resize(n);
-    m.instances.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      std::memcpy(&m.points[i], bytes.data() + i * kStride, sizeof(msgs::Point));
-      std::memcpy(&m.instances[i], bytes.data() + i * kStride + sizeof(msgs::Point),
-                  sizeof(uint32_t));
-    }
-  }
-};
-
 class ImuCodec final : public JsonCodec<msgs::Imu> {
  public:
   std::string_view schema_name() const override { return "navgraph.Imu"; }
@@ -681,6 +612,84 @@ class RawPacketCodec final : public MessageCodec {
   }
 };
 
+// navgraph.PointLabels: binary, a label and an instance id per point (a revolution's
+// labels are ≈350 kB raw and compress well: runs of the same surface).
+class PointLabelsCodec final : public MessageCodec {
+ public:
+  const engine::MessageType& type() const override { return engine::TypeOf<msgs::PointLabels>(); }
+  std::string_view schema_name() const override { return "navgraph.PointLabels"; }
+  std::string_view schema_encoding() const override { return "navgraph.binary"; }
+  std::string schema_data() const override {
+    return "u8 version=1 | i64 stamp_ns | u16 frame_id_length | frame_id | u32 count | "
+           "count × u16 label (PointLabel) | count × u32 instance; little-endian";
+  }
+  std::string_view message_encoding() const override { return "navgraph.raw"; }
+
+  void Encode(const msgs::Message& message, std::vector<uint8_t>& out) const override {
+    const auto& m = static_cast<const msgs::PointLabels&>(message);
+    if (m.instances.size() != m.labels.size())
+      throw std::invalid_argument("PointLabels: " + std::to_string(m.instances.size()) +
+                                  " instance ids for " + std::to_string(m.labels.size()) +
+                                  " labels");
+    const size_t frame = std::min<size_t>(m.header.frame_id.size(), 0xffff);
+    const size_t n = m.labels.size();
+    const size_t start = out.size();
+    out.resize(start + kFixed + frame + n * 6);
+    uint8_t* p = out.data() + start;
+    *p++ = 1;
+    std::memcpy(p, &m.header.stamp_ns, 8);
+    p += 8;
+    const auto f16 = static_cast<uint16_t>(frame);
+    std::memcpy(p, &f16, 2);
+    p += 2;
+    std::memcpy(p, m.header.frame_id.data(), frame);
+    p += frame;
+    const auto n32 = static_cast<uint32_t>(n);
+    std::memcpy(p, &n32, 4);
+    p += 4;
+    if (n > 0) {
+      std::memcpy(p, m.labels.data(), n * 2);
+      std::memcpy(p + n * 2, m.instances.data(), n * 4);
+    }
+  }
+  std::shared_ptr<msgs::Message> Decode(std::span<const uint8_t> data) const override {
+    if (data.size() < kFixed)
+      throw DecodeError("navgraph.PointLabels: " + std::to_string(data.size()) +
+                        " bytes, shorter than its header");
+    if (data[0] != 1)
+      throw DecodeError("navgraph.PointLabels: unknown version " + std::to_string(data[0]));
+    auto m = std::make_shared<msgs::PointLabels>();
+    const uint8_t* p = data.data() + 1;
+    std::memcpy(&m->header.stamp_ns, p, 8);
+    p += 8;
+    uint16_t frame = 0;
+    std::memcpy(&frame, p, 2);
+    p += 2;
+    if (kFixed + frame > data.size())
+      throw DecodeError("navgraph.PointLabels: frame_id of " + std::to_string(frame) +
+                        " bytes runs past the end of the message");
+    m->header.frame_id.assign(reinterpret_cast<const char*>(p), frame);
+    p += frame;
+    uint32_t n = 0;
+    std::memcpy(&n, p, 4);
+    p += 4;
+    if (data.size() - kFixed - frame != uint64_t{n} * 6)
+      throw DecodeError("navgraph.PointLabels: " + std::to_string(n) + " labels need " +
+                        std::to_string(uint64_t{n} * 6) + " bytes, the message has " +
+                        std::to_string(data.size() - kFixed - frame));
+    m->labels.resize(n);
+    m->instances.resize(n);
+    if (n > 0) {
+      std::memcpy(m->labels.data(), p, size_t{n} * 2);
+      std::memcpy(m->instances.data(), p + size_t{n} * 2, size_t{n} * 4);
+    }
+    return m;
+  }
+
+ private:
+  static constexpr size_t kFixed = 1 + 8 + 2 + 4;
+};
+
 const std::vector<std::unique_ptr<MessageCodec>>& Codecs() {
   static const auto* codecs = [] {
     auto* v = new std::vector<std::unique_ptr<MessageCodec>>();
@@ -693,7 +702,7 @@ const std::vector<std::unique_ptr<MessageCodec>>& Codecs() {
     v->push_back(std::make_unique<PathCodec>());
     v->push_back(std::make_unique<DetectionsCodec>());
     v->push_back(std::make_unique<GridCodec>());
-    v->push_back(std::make_unique<LabeledCloudCodec>());
+    v->push_back(std::make_unique<PointLabelsCodec>());
     return v;
   }();
   return *codecs;

@@ -39,7 +39,7 @@ NAVGRAPH_MESSAGE_TYPE(msgs::PoseStamped, "PoseStamped");
 NAVGRAPH_MESSAGE_TYPE(msgs::Path, "Path");
 NAVGRAPH_MESSAGE_TYPE(msgs::Detections, "Detections");
 NAVGRAPH_MESSAGE_TYPE(msgs::Grid2D, "Grid2D");
-NAVGRAPH_MESSAGE_TYPE(msgs::LabeledCloud, "LabeledCloud");
+NAVGRAPH_MESSAGE_TYPE(msgs::PointLabels, "PointLabels");
 
 template <class T>
 const MessageType& TypeOf() {

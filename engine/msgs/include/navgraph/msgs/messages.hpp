@@ -71,13 +71,14 @@ struct PointCloud : Message {
   std::vector<Point> points;
 };
 
-// Ground truth of a simulated revolution (drivers/sim): the returns the sensor sent,
-// in the same order and frame as the decoder outputs them, Point::label = the class of
-// the surface hit (PointLabel) and instances[i] = the id of the object hit (0 = none;
-// the ids of buildings, props and pedestrians are listed in the world's ground truth).
-struct LabeledCloud : Message {
-  std::vector<Point> points;
-  std::vector<uint32_t> instances;  // one per point
+// Ground truth of a simulated revolution (drivers/sim): for each point of the
+// velodyne.decoder cloud with the same stamp, index for index, the class of the surface
+// it hit (PointLabel) and the id of the object (0 = none; the ids of buildings, roads,
+// props and pedestrians are those of the world's ground truth). Holds no coordinates:
+// the cloud is the decoder's.
+struct PointLabels : Message {
+  std::vector<uint16_t> labels;
+  std::vector<uint32_t> instances;  // one per label
 };
 
 // A datagram exactly as a sensor sent it (e.g. one 1206-byte HDL-32E data packet),
