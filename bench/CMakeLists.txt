@@ -24,3 +24,9 @@ add_executable(velodyne_bench velodyne_bench.cpp)
 target_link_libraries(velodyne_bench PRIVATE navgraph::velodyne navgraph::net benchmark::benchmark)
 target_compile_definitions(velodyne_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
 navgraph_set_target_properties(velodyne_bench)
+
+# The simulator's real-time factor: the HDL-32E alone, with the crowd, with every sensor.
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE navgraph::sim_core benchmark::benchmark)
+target_compile_definitions(sim_bench PRIVATE NAVGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+navgraph_set_target_properties(sim_bench)

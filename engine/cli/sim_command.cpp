@@ -66,6 +66,12 @@ int RunSim(const SimArgs& args, const std::atomic<bool>* stop) {
   try {
     scenario = sim::LoadScenario(args.scenario, vars);
     if (args.duration >= 0) scenario.duration = args.duration;
+    // Live, the sensors stamp with the host's clock as the robot's do (the HDL-32E's
+    // clock set from the GNSS PPS): the scenario starts now.
+    if (args.live)
+      scenario.start_time_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count();
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 2;

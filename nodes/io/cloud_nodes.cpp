@@ -203,6 +203,7 @@ struct CloudSinkConfig {
   SinkMode mode = SinkMode::kPerFrame;
   bool binary = true;
   std::string prefix;  // per_frame: file name prefix before the zero-padded seq
+  int every = 1;       // write every n-th cloud received (1 = all)
 };
 
 const engine::ConfigBinder<CloudSinkConfig>& SinkBinder() {
@@ -217,7 +218,10 @@ const engine::ConfigBinder<CloudSinkConfig>& SinkBinder() {
                 "One file per message (named by header.seq), or all points in one file written at "
                 "close")
         .Param("binary", &CloudSinkConfig::binary, "", "Binary (true) or ASCII (false) encoding")
-        .Param("prefix", &CloudSinkConfig::prefix, "", "per_frame: file name prefix");
+        .Param("prefix", &CloudSinkConfig::prefix, "", "per_frame: file name prefix")
+        .Param("every", &CloudSinkConfig::every, "",
+               "Keep every n-th cloud received, the first included (long logs: a sample)",
+               engine::Between(1, 1000000));
     return b;
   }();
   return binder;
@@ -238,6 +242,7 @@ class CloudSink : public engine::Node {
 
   void Process(engine::ProcessContext& ctx) override {
     const auto cloud = ctx.Input<msgs::PointCloud>(0);
+    if (received_++ % static_cast<uint64_t>(config_.every) != 0) return;
     if (config_.mode == SinkMode::kAccumulate) {
       points_.insert(points_.end(), cloud->points.begin(), cloud->points.end());
       return;
@@ -263,6 +268,7 @@ class CloudSink : public engine::Node {
 
   CloudSinkConfig config_;
   std::vector<msgs::Point> points_;
+  uint64_t received_ = 0;
 };
 
 }  // namespace

@@ -15,7 +15,7 @@
 #include <functional>
 #include <string>
 
-#include "sim/core/random.hpp"
+#include "sim/world/random.hpp"
 #include "sim/core/raycast.hpp"
 #include "velodyne/calibration.hpp"
 #include "velodyne/hdl32e.hpp"
@@ -84,7 +84,7 @@ class Hdl32eSim {
   std::array<Laser, velodyne::kHdl32eLasers> lasers_{};
   int64_t epoch_ns_;
   uint64_t packet_index_ = 0;
-  Random random_;
+  Rng random_;
 };
 
 }  // namespace navgraph::sim

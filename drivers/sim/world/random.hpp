@@ -1,10 +1,13 @@
 #pragma once
 
 // The simulator's portable random draws: uniform doubles from the raw 64-bit output of
-// std::mt19937_64 (whose sequence the standard fixes), so that a seed gives the same world
-// with every standard library. Internal to drivers/sim/world.
+// std::mt19937_64 (whose sequence the standard fixes) and normals by Box–Muller on them
+// (std::normal_distribution differs between standard libraries), so that a seed gives the
+// same world, crowd and sensor noise with every standard library. Shared by every part
+// of drivers/sim.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -22,9 +25,26 @@ class Rng {
     return std::min(b, a + static_cast<int>(Uniform() * static_cast<double>(b - a + 1)));
   }
   bool Chance(double p) { return Uniform() < p; }
+  // Standard normal (Box–Muller; the second value of each pair is kept for the next call).
+  double Normal() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u = Uniform();
+    while (u <= 0.0) u = Uniform();
+    const double v = Uniform();
+    const double r = std::sqrt(-2.0 * std::log(u));
+    spare_ = r * std::sin(2.0 * M_PI * v);
+    has_spare_ = true;
+    return r * std::cos(2.0 * M_PI * v);
+  }
+  double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
 
  private:
   std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 }  // namespace navgraph::sim
