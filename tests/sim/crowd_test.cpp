@@ -494,6 +494,33 @@ TEST(CrowdTest, PedestriansSpawnNearTheRoute) {
   EXPECT_GE(near, config.pedestrians);
 }
 
+TEST(CrowdTest, CarsOnAOneWayRoadKeepTheirDirectionAndWrap) {
+  WorldDescription world;
+  world.min = {-10, -10};
+  world.max = {50, 10};
+  Road road = MakeRoad(1, {0, 0}, {40, 0});
+  road.oneway = true;
+  world.roads.push_back(road);
+  CrowdConfig config;
+  config.pedestrians = 0;
+  config.moving_cars = 3;
+  Crowd once(world, {}, config), stepped(world, {}, config);
+  ASSERT_EQ(once.size(), 3u);
+  for (double t = 0.0; t <= 20.0; t += 0.1) {
+    for (const auto& s : StatesAt(once, t)) {
+      EXPECT_EQ(s.kind, ActorKind::kCar);
+      EXPECT_GT(s.velocity.x(), 4.9);
+      EXPECT_NEAR(std::cos(s.heading), 1.0, 1e-9);
+      EXPECT_LE(std::abs(s.position.y()), kHalfCarriageway);
+      EXPECT_GE(s.position.x(), -1e-9);
+      EXPECT_LE(s.position.x(), 40.0 + 1e-9);
+    }
+  }
+  for (int i = 1; i <= 1000; ++i) stepped.AdvanceTo(0.02 * i);
+  once.AdvanceTo(20.0);
+  EXPECT_TRUE(SameParts(PartsOf(once), PartsOf(stepped)));
+}
+
 TEST(CrowdTest, BareWorldsFallBackGracefully) {
   WorldDescription world = CrossWorld();
   world.crossings.clear();

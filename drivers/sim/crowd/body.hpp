@@ -22,8 +22,8 @@
 
 namespace navgraph::sim::crowd_internal {
 
-inline constexpr int kPedestrianParts = 14;
-inline constexpr int kCarParts = 2;
+inline constexpr int kPedestrianParts = kPartsPerPedestrian;
+inline constexpr int kCarParts = kPartsPerCar;
 
 struct PedestrianBody {
   double height = 1.7;           // [m]

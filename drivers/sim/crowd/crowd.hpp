@@ -22,6 +22,12 @@ namespace navgraph::sim {
 // ellipsoid once scaled).
 enum class Shape : uint8_t { kBox, kCylinder, kSphere };
 
+// Parts per actor, in this order. A pedestrian: head, neck, torso, pelvis, then per arm
+// (right, left) upper arm, forearm, hand, then per leg (right, left) thigh, shin (to the
+// sole). A car: body, cabin.
+inline constexpr int kPartsPerPedestrian = 14;
+inline constexpr int kPartsPerCar = 2;
+
 struct BodyPart {
   Shape shape = Shape::kBox;
   // Unit shape -> world: x_world = transform * [x_unit; 1] (rotation × scale, translation).
@@ -36,7 +42,7 @@ enum class Activity : uint8_t {
   kWalking,     // along a sidewalk, plaza or park path
   kCrossing,    // across a road at a crossing
   kStanding,    // still, in the open
-  kNextToWall,  // still, within 0.3 m of a wall, tree or pole
+  kNextToWall,  // still, next to a wall (0.2–0.3 m), a tree or a pole (0.3–0.5 m)
   kDriving,     // a car on a road
 };
 
