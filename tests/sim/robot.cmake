@@ -3,3 +3,5 @@
 navgraph_add_test(robot_kinematics_test robot_kinematics_test.cpp LIBS navgraph::sim_robot)
 navgraph_add_test(robot_sensors_test robot_sensors_test.cpp
   LIBS navgraph::sim_robot navgraph::odometry navgraph::nmea)
+navgraph_add_test(robot_sky_test robot_sky_test.cpp LIBS navgraph::sim_robot)
+navgraph_add_test(robot_command_test robot_command_test.cpp LIBS navgraph::sim_robot)
