@@ -403,7 +403,11 @@ double SkyBlocked(const WorldDescription& world, const Eigen::Vector2d& position
   const double sin_mask = std::sin(config.elevation_mask_deg * kPi / 180.0);
   const double tan_mask = std::tan(config.elevation_mask_deg * kPi / 180.0);
   const double range = config.max_range;
-  std::vector<double> top(static_cast<size_t>(n), sin_mask);  // sin of the highest elevation
+  std::vector<double> top(static_cast<size_t>(n), tan_mask);  // tan of the highest elevation
+  std::vector<Eigen::Vector2d> directions(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    directions[static_cast<size_t>(k)] = {std::cos(k * step), std::sin(k * step)};
+  }
 
   const auto wall = [&](const Eigen::Vector2d& a_world, const Eigen::Vector2d& b_world, double h) {
     const Eigen::Vector2d a = a_world - position;
@@ -430,16 +434,14 @@ double SkyBlocked(const WorldDescription& world, const Eigen::Vector2d& position
     if (start < 0) start += 2.0 * kPi;
     for (auto k = static_cast<int64_t>(std::ceil(start / step));
          static_cast<double>(k) * step <= start + span; ++k) {
-      const double phi = static_cast<double>(k) * step;
-      const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
+      const Eigen::Vector2d& dir = directions[static_cast<size_t>(k % n)];
       // p + d·dir on the line a + u·ab: d (dir × ab) = a × ab.
       const double den = dir.x() * ab.y() - dir.y() * ab.x();
       if (std::abs(den) < 1e-15) continue;
       const double d = (a.x() * ab.y() - a.y() * ab.x()) / den;
       if (!(d > 0) || d > range) continue;
-      const double sin_e = h / std::hypot(h, d);
       double& slot = top[static_cast<size_t>(k % n)];
-      slot = std::max(slot, sin_e);
+      slot = std::max(slot, h / d);
     }
   };
 
@@ -456,7 +458,9 @@ double SkyBlocked(const WorldDescription& world, const Eigen::Vector2d& position
   }
 
   double sum = 0.0;
-  for (double s : top) sum += (s - sin_mask) / (1.0 - sin_mask);
+  for (double t : top) {
+    if (t > tan_mask) sum += (t / std::sqrt(1.0 + t * t) - sin_mask) / (1.0 - sin_mask);
+  }
   return sum / n;
 }
 
