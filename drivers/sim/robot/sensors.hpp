@@ -45,9 +45,9 @@ class Random {
 // Wheel encoders.
 //
 // Model. Between two truth states the robot drove s = Δdistance and turned Δθ, so the
-// left and right wheels rolled s ∓ Δθ·track_width/2 over the ground (exact for any
-// motion in which neither wheel reverses and that turns less than π between samples; with
-// the default limits the inner wheel never reverses). A wheel's true radius is
+// left and right wheels rolled s ∓ Δθ·track_width/2 over the ground: exact for any
+// motion, as an encoder counts the signed ∫(v ∓ ω·track_width/2) dt (Δθ is taken
+// wrapped, so samples must be less than a half turn apart). A wheel's true radius is
 // wheel_radius·(1 + scale_error_*): the encoder counts its rotation, so a driver
 // configured with the nominal radius sees every distance divided by (1 + e). Slip: per
 // sample and wheel, the wheel turns faster than it rolls, losing a fraction
