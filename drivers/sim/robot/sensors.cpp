@@ -97,28 +97,6 @@ std::string Printf(const char* format, double v) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-// Random
-
-double Random::Uniform() {
-  // The top 53 bits of the raw output: a double in [0, 1) with every value equally likely.
-  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-}
-
-double Random::Normal() {
-  if (have_spare_) {
-    have_spare_ = false;
-    return spare_;
-  }
-  // Box–Muller: u1 in (0, 1] keeps the logarithm finite.
-  const double u1 = 1.0 - Uniform();
-  const double u2 = Uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2.0 * kPi * u2);
-  have_spare_ = true;
-  return r * std::cos(2.0 * kPi * u2);
-}
-
-// ---------------------------------------------------------------------------------------
 // WheelEncoderSim
 
 std::string Validate(const WheelEncoderConfig& c) {

@@ -8,7 +8,7 @@
 //   GnssSim          "$GNGGA,...*hh\r\n" "$GNRMC,...*hh\r\n"   NMEA 0183, drivers/nmea
 //
 // (docs/formats.md, "Line protocols"). Each returned line ends with "\r\n", as a board
-// or receiver sends it. Every error model is seeded (Random below: the same numbers for
+// or receiver sends it. Every error model is seeded (Rng, sim/world/random.hpp: the same numbers for
 // the same seed on every platform); the models and their parameters are documented at
 // their Config structs. SkyBlocked measures the share of the sky that buildings hide
 // from the GNSS antenna, the input of GnssSim's urban-canyon model.
@@ -21,25 +21,10 @@
 #include <vector>
 
 #include "sim/robot/robot.hpp"
+#include "sim/world/random.hpp"
 #include "sim/world/world.hpp"
 
 namespace navgraph::sim {
-
-// Seeded random numbers that are the same on every standard library: the uniform comes
-// from the raw 64-bit output of std::mt19937_64 (whose sequence the standard fixes), the
-// normal from the Box–Muller transform of two uniforms (Box & Muller 1958). Not
-// thread-safe: one per sensor.
-class Random {
- public:
-  explicit Random(uint64_t seed) : engine_(seed) {}
-  double Uniform();  // [0, 1), 53 random bits
-  double Normal();   // N(0, 1)
-
- private:
-  std::mt19937_64 engine_;
-  bool have_spare_ = false;
-  double spare_ = 0.0;
-};
 
 // ---------------------------------------------------------------------------------------
 // Wheel encoders.
@@ -88,7 +73,7 @@ class WheelEncoderSim {
 
  private:
   Config config_;
-  Random random_;
+  Rng random_;
   int64_t left_count_ = 0;
   int64_t right_count_ = 0;
   double left_fraction_ = 0.0;  // ticks not yet whole
@@ -125,7 +110,7 @@ class GyroSim {
 
  private:
   Config config_;
-  Random random_;
+  Rng random_;
   double bias_ = 0.0;
   std::optional<int64_t> last_stamp_ns_;
 };
@@ -185,7 +170,7 @@ class GnssSim {
 
  private:
   Config config_;
-  Random random_;
+  Rng random_;
   std::optional<int64_t> last_stamp_ns_;
   Eigen::Vector3d slow_ = Eigen::Vector3d::Zero();       // unit-variance Gauss–Markov e, n, u
   Eigen::Vector2d multipath_ = Eigen::Vector2d::Zero();  // unit-variance Gauss–Markov e, n
