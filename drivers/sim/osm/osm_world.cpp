@@ -1,0 +1,878 @@
+#include "sim/osm/osm_world.hpp"
+
+// GCC 12 misreads osmium's set_user(strlen) on an inlined empty user name as an overread
+// (-Wstringop-overread, a false positive): silenced for osmium's headers only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overread"
+#endif
+#include <osmium/area/assembler.hpp>
+#include <osmium/area/multipolygon_manager.hpp>
+#include <osmium/handler.hpp>
+#include <osmium/handler/node_locations_for_ways.hpp>
+#include <osmium/index/map/flex_mem.hpp>
+#include <osmium/io/any_input.hpp>
+#include <osmium/relations/manager_util.hpp>
+#include <osmium/tags/tags_filter.hpp>
+#include <osmium/visitor.hpp>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "sim/osm/geo.hpp"
+
+namespace navgraph::sim {
+namespace {
+
+constexpr double kFoot = 0.3048;  // [m]
+constexpr double kInch = 0.0254;  // [m]
+
+// ---- Text ------------------------------------------------------------------------------
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// A non-negative decimal number at the start of s; advances s past it.
+std::optional<double> TakeNumber(std::string_view& s) {
+  std::string text(s.substr(0, s.find_first_not_of("0123456789.,")));
+  if (text.empty()) return std::nullopt;
+  std::replace(text.begin(), text.end(), ',', '.');  // "12,5": a decimal comma
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  s.remove_prefix(text.size());
+  return value;
+}
+
+std::optional<int> ParsePositiveInt(std::string_view value) {
+  value = Trim(value);
+  int n = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), n);
+  if (ec != std::errc{} || end != value.data() + value.size() || n <= 0) return std::nullopt;
+  return n;
+}
+
+std::optional<double> ParseNonNegative(std::string_view value) {
+  value = Trim(value);
+  const std::optional<double> n = TakeNumber(value);
+  if (!n || !value.empty()) return std::nullopt;
+  return n;
+}
+
+std::string_view Tag(const osmium::TagList& tags, const char* key) {
+  const char* v = tags.get_value_by_key(key);
+  return v != nullptr ? std::string_view(v) : std::string_view();
+}
+
+bool IsYes(std::string_view v) { return v == "yes" || v == "true" || v == "1"; }
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+// ---- Seeded heights: SplitMix64 (Steele, Lea, Flood 2014), portable and stateless -----
+
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// ---- What the file holds, in WGS84 -----------------------------------------------------
+
+using GeoRing = std::vector<osmium::Location>;
+struct GeoPolygon {
+  GeoRing outer;
+  std::vector<GeoRing> holes;
+};
+
+struct RawBuilding {
+  int64_t osm_id = 0;  // ways positive, relations negative
+  std::vector<GeoPolygon> parts;
+  double height = 0.0;
+  bool height_from_tags = false;
+};
+
+struct RawArea {
+  int64_t osm_id = 0;
+  Surface surface = Surface::kGrass;
+  std::vector<GeoPolygon> parts;
+};
+
+struct RawRoad {
+  int64_t way_id = 0;
+  Road road;  // all but id, source_id, centerline
+  std::vector<osmium::Location> points;
+  std::vector<int64_t> node_ids;  // beside points
+};
+
+struct RawProp {
+  int64_t node_id = 0;
+  Prop prop;  // all but id and position
+  osmium::Location location;
+};
+
+uint64_t SourceId(int64_t osm_id) { return static_cast<uint64_t>(osm_id); }
+
+// The building's height from its tags (Key:height, Key:building:levels), none if absent
+// or unreadable.
+std::optional<double> TaggedHeight(const osmium::TagList& tags, double level_height) {
+  if (const auto h = ParseLength(Tag(tags, "height"))) return h;
+  const auto levels = ParseNonNegative(Tag(tags, "building:levels"));
+  if (!levels || *levels <= 0.0) return std::nullopt;
+  const double roof = ParseNonNegative(Tag(tags, "roof:levels")).value_or(0.0);
+  return (*levels + roof) * level_height;
+}
+
+// The surface of an area's tags, none if it is not one of ours.
+std::optional<Surface> AreaSurface(const osmium::TagList& tags) {
+  const std::string_view surface = Tag(tags, "surface");
+  const std::string_view landuse = Tag(tags, "landuse");
+  const std::string_view leisure = Tag(tags, "leisure");
+  const std::string_view highway = Tag(tags, "highway");
+  const std::string_view amenity = Tag(tags, "amenity");
+  const bool grass = landuse == "grass" || landuse == "meadow" || landuse == "village_green" ||
+                     leisure == "park" || leisure == "garden";
+  const bool gravel_landuse = landuse == "gravel" || landuse == "quarry";
+  const bool square = Tag(tags, "place") == "square" ||
+                      (highway == "pedestrian" && IsYes(Tag(tags, "area"))) ||
+                      Tag(tags, "area:highway") == "pedestrian";
+  const std::string_view parking = Tag(tags, "parking");
+  const bool surface_parking = amenity == "parking" && parking != "underground" &&
+                               parking != "multi-storey" && parking != "rooftop";
+  if (!grass && !gravel_landuse && !square && !surface_parking) return std::nullopt;
+  // An explicit surface=* wins over what the use suggests (a gravel park, a grass car park).
+  if (surface == "gravel" || surface == "fine_gravel" || surface == "pebblestone" ||
+      surface == "compacted") {
+    return Surface::kGravel;
+  }
+  if (surface == "grass") return Surface::kGrass;
+  if (gravel_landuse) return Surface::kGravel;
+  if (grass) return Surface::kGrass;
+  if (square) return Surface::kPaving;
+  return Surface::kAsphalt;  // a surface car park
+}
+
+GeoRing RingOf(const osmium::NodeRefList& ring) {
+  GeoRing out;
+  out.reserve(ring.size());
+  for (const osmium::NodeRef& n : ring) {
+    if (!out.empty() && out.back() == n.location()) continue;
+    out.push_back(n.location());
+  }
+  if (out.size() > 1 && out.front() == out.back()) out.pop_back();  // rings are not closed
+  return out;
+}
+
+std::vector<GeoPolygon> PolygonsOf(const osmium::Area& area) {
+  std::vector<GeoPolygon> parts;
+  for (const osmium::OuterRing& outer : area.outer_rings()) {
+    GeoPolygon p;
+    p.outer = RingOf(outer);
+    for (const osmium::InnerRing& inner : area.inner_rings(outer)) p.holes.push_back(RingOf(inner));
+    parts.push_back(std::move(p));
+  }
+  return parts;
+}
+
+// Collects what LoadOsmWorld keeps in one pass (the second of the two: relations were read
+// by the MultipolygonManager in the first).
+class Collector : public osmium::handler::Handler {
+ public:
+  explicit Collector(const OsmConfig& config) : config_(config) {}
+
+  void node(const osmium::Node& node) {
+    ++objects;
+    if (!node.location().valid()) return;
+    const osmium::TagList& tags = node.tags();
+    if (tags.empty()) return;
+    if (Tag(tags, "highway") == "crossing") crossing_nodes[node.id()] = node.location();
+    std::optional<Prop> prop = PropOf(tags);
+    if (prop) props.push_back({node.id(), *prop, node.location()});
+  }
+
+  void way(const osmium::Way& way) {
+    ++objects;
+    const osmium::TagList& tags = way.tags();
+    const std::string_view highway = Tag(tags, "highway");
+    if (highway.empty()) return;
+    const std::optional<RoadKind> kind = RoadKindOf(highway);
+    if (!kind || IsYes(Tag(tags, "area")) || Tag(tags, "area:highway") != "") return;
+    const std::string_view tunnel = Tag(tags, "tunnel");
+    if ((!tunnel.empty() && tunnel != "no") || IsYes(Tag(tags, "indoor"))) return;
+    RawRoad raw;
+    raw.way_id = way.id();
+    for (const osmium::NodeRef& n : way.nodes()) {
+      if (!n.location().valid()) continue;  // a node the extract lacks
+      if (!raw.points.empty() && raw.points.back() == n.location()) continue;
+      raw.points.push_back(n.location());
+      raw.node_ids.push_back(n.ref());
+    }
+    if (raw.points.size() < 2) return;
+    if (Tag(tags, "footway") == "crossing" || Tag(tags, "cycleway") == "crossing") {
+      for (size_t i = 0; i < raw.points.size(); ++i) {
+        crossing_way_nodes.emplace(raw.node_ids[i], raw.points[i]);
+      }
+    }
+    Road& road = raw.road;
+    road.source_id = SourceId(way.id());
+    road.kind = *kind;
+    const std::string_view oneway = Tag(tags, "oneway");
+    road.oneway = IsYes(oneway) || oneway == "-1" || Tag(tags, "junction") == "roundabout" ||
+                  highway == "motorway";
+    if (oneway == "-1") {  // drawn against the traffic
+      std::reverse(raw.points.begin(), raw.points.end());
+      std::reverse(raw.node_ids.begin(), raw.node_ids.end());
+    }
+    road.lanes = ParsePositiveInt(Tag(tags, "lanes")).value_or(DefaultLanes(*kind, road.oneway));
+    const std::optional<double> width = ParseLength(Tag(tags, "width"));
+    road.lane_width = width ? *width / road.lanes : DefaultLaneWidth(*kind);
+    SidewalkSides sides = ParseSidewalk(Tag(tags, "sidewalk"), *kind);
+    if (Tag(tags, "sidewalk").empty()) {  // the newer per-side scheme
+      if (const auto both = Tag(tags, "sidewalk:both"); !both.empty()) {
+        sides.left = sides.right = both == "yes";
+      }
+      if (const auto left = Tag(tags, "sidewalk:left"); !left.empty()) sides.left = left == "yes";
+      if (const auto right = Tag(tags, "sidewalk:right"); !right.empty()) {
+        sides.right = right == "yes";
+      }
+    }
+    // Road has one sidewalk width for both sides (world.hpp): a road with a sidewalk on
+    // one side gets it on both.
+    std::optional<double> sidewalk_width = ParseLength(Tag(tags, "sidewalk:width"));
+    if (!sidewalk_width) sidewalk_width = ParseLength(Tag(tags, "sidewalk:both:width"));
+    road.sidewalk_width =
+        (sides.left || sides.right) ? sidewalk_width.value_or(config_.sidewalk_width) : 0.0;
+    road.kerb_height = config_.kerb_height;
+    roads.push_back(std::move(raw));
+  }
+
+  void relation(const osmium::Relation&) { ++objects; }
+
+  // Closed ways and multipolygon relations assembled by the MultipolygonManager.
+  void area(const osmium::Area& area) {
+    const osmium::TagList& tags = area.tags();
+    const int64_t osm_id = area.from_way() ? area.orig_id() : -area.orig_id();
+    const std::string_view building = Tag(tags, "building");
+    if (!building.empty() && building != "no") {
+      RawBuilding b;
+      b.osm_id = osm_id;
+      b.parts = PolygonsOf(area);
+      if (const auto h = TaggedHeight(tags, config_.level_height)) {
+        b.height = *h;
+        b.height_from_tags = true;
+      } else {
+        b.height = SeededHeight(config_, SourceId(osm_id));
+      }
+      buildings.push_back(std::move(b));
+      return;
+    }
+    if (const std::optional<Surface> surface = AreaSurface(tags)) {
+      areas.push_back({osm_id, *surface, PolygonsOf(area)});
+    }
+  }
+
+  uint64_t objects = 0;
+  std::vector<RawBuilding> buildings;
+  std::vector<RawArea> areas;
+  std::vector<RawRoad> roads;
+  std::vector<RawProp> props;
+  std::map<int64_t, osmium::Location> crossing_nodes;      // highway=crossing
+  std::map<int64_t, osmium::Location> crossing_way_nodes;  // nodes of footway=crossing
+
+ private:
+  static std::optional<Prop> PropOf(const osmium::TagList& tags) {
+    Prop p;
+    if (Tag(tags, "natural") == "tree") {
+      p.kind = PropKind::kTree;
+      const double height = ParseLength(Tag(tags, "height")).value_or(8.0);
+      // circumference is of the trunk at 1 m, diameter_crown across the crown (Key:natural).
+      const double trunk =
+          ParseLength(Tag(tags, "circumference")).value_or(1.0) / (2.0 * std::numbers::pi);
+      const double crown = ParseLength(Tag(tags, "diameter_crown")).value_or(5.0) / 2.0;
+      p.size = {height, trunk, crown};
+    } else if (Tag(tags, "highway") == "street_lamp") {
+      p.kind = PropKind::kPole;
+      p.size = {ParseLength(Tag(tags, "height")).value_or(6.0), 0.08, 0.0};
+    } else if (Tag(tags, "barrier") == "bollard") {
+      p.kind = PropKind::kBollard;
+      p.size = {ParseLength(Tag(tags, "height")).value_or(0.9), 0.1, 0.0};
+    } else if (Tag(tags, "amenity") == "bench") {
+      p.kind = PropKind::kBench;
+      p.size = {ParseLength(Tag(tags, "length")).value_or(1.8), 0.6,
+                ParseLength(Tag(tags, "height")).value_or(0.85)};
+      // direction=* is the way the sitter faces, clockwise from north [deg].
+      if (const auto d = ParseNonNegative(Tag(tags, "direction"))) {
+        p.heading = std::remainder(std::numbers::pi / 2 - *d * std::numbers::pi / 180.0,
+                                   2.0 * std::numbers::pi);
+      }
+    } else {
+      return std::nullopt;
+    }
+    return p;
+  }
+
+  const OsmConfig& config_;
+};
+
+// ---- Geometry in the local frame -------------------------------------------------------
+
+using Ring = std::vector<Eigen::Vector2d>;
+
+double SignedArea(const Ring& ring) {
+  double a = 0.0;
+  for (size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Eigen::Vector2d& p = ring[i];
+    const Eigen::Vector2d& q = ring[(i + 1) % n];
+    a += p.x() * q.y() - q.x() * p.y();
+  }
+  return 0.5 * a;
+}
+
+// The area centroid of a ring (its vertex mean for a degenerate one).
+Eigen::Vector2d Centroid(const Ring& ring) {
+  const double a = SignedArea(ring);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  if (std::abs(a) < 1e-12) {
+    for (const auto& p : ring) c += p;
+    return c / static_cast<double>(ring.size());
+  }
+  // Relative to the first vertex, so large coordinates do not cancel.
+  const Eigen::Vector2d o = ring.front();
+  for (size_t i = 0, n = ring.size(); i < n; ++i) {
+    const Eigen::Vector2d p = ring[i] - o;
+    const Eigen::Vector2d q = ring[(i + 1) % n] - o;
+    const double cross = p.x() * q.y() - q.x() * p.y();
+    c += (p + q) * cross;
+  }
+  return o + c / (6.0 * a);
+}
+
+struct Rect {
+  Eigen::Vector2d min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d max = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
+
+  void Add(const Eigen::Vector2d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  bool Contains(const Eigen::Vector2d& p) const {
+    return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
+  }
+  bool Valid() const { return min.x() <= max.x() && min.y() <= max.y(); }
+};
+
+// Liang–Barsky: the parameter range [t0, t1] ⊆ [0, 1] of a + t (b - a) inside the rect,
+// false if the segment misses it.
+bool ClipSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Rect& r, double& t0,
+                 double& t1) {
+  const Eigen::Vector2d d = b - a;
+  t0 = 0.0;
+  t1 = 1.0;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a.x() - r.min.x(), r.max.x() - a.x(), a.y() - r.min.y(), r.max.y() - a.y()};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0.0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// The pieces of a polyline inside the rect.
+std::vector<std::vector<Eigen::Vector2d>> ClipPolyline(const std::vector<Eigen::Vector2d>& line,
+                                                       const Rect& r) {
+  std::vector<std::vector<Eigen::Vector2d>> pieces;
+  std::vector<Eigen::Vector2d> current;
+  auto close = [&] {
+    if (current.size() >= 2) pieces.push_back(std::move(current));
+    current.clear();
+  };
+  auto push = [&](const Eigen::Vector2d& p) {
+    if (current.empty() || (current.back() - p).squaredNorm() > 1e-12) current.push_back(p);
+  };
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    double t0 = 0.0, t1 = 1.0;
+    if (!ClipSegment(line[i], line[i + 1], r, t0, t1)) {
+      close();
+      continue;
+    }
+    const Eigen::Vector2d d = line[i + 1] - line[i];
+    if (t0 > 0.0) close();  // entered from outside
+    push(line[i] + t0 * d);
+    push(t1 < 1.0 ? Eigen::Vector2d(line[i] + t1 * d) : line[i + 1]);
+    if (t1 < 1.0) close();  // left the box
+  }
+  close();
+  return pieces;
+}
+
+double Length(const std::vector<Eigen::Vector2d>& line) {
+  double l = 0.0;
+  for (size_t i = 0; i + 1 < line.size(); ++i) l += (line[i + 1] - line[i]).norm();
+  return l;
+}
+
+class Projector {
+ public:
+  explicit Projector(const LocalFrame& frame) : frame_(frame) {}
+
+  Eigen::Vector2d operator()(const osmium::Location& l) const {
+    return frame_.Forward(l.lat(), l.lon());
+  }
+
+  // The ring in metres, oriented counter-clockwise (ccw) or clockwise; empty if it has
+  // fewer than 3 distinct vertices or no area.
+  Ring RingOf(const GeoRing& geo, bool ccw) const {
+    Ring ring;
+    ring.reserve(geo.size());
+    for (const auto& l : geo) ring.push_back((*this)(l));
+    if (ring.size() < 3) return {};
+    const double a = SignedArea(ring);
+    if (std::abs(a) < 1e-9) return {};
+    if ((a > 0.0) != ccw) std::reverse(ring.begin(), ring.end());
+    return ring;
+  }
+
+  // Outer CCW, holes CW (world.hpp); nullopt if the outer ring is degenerate.
+  std::optional<Polygon> PolygonOf(const GeoPolygon& geo) const {
+    Polygon p;
+    p.outer = RingOf(geo.outer, true);
+    if (p.outer.empty()) return std::nullopt;
+    for (const GeoRing& hole : geo.holes) {
+      Ring h = RingOf(hole, false);
+      if (!h.empty()) p.holes.push_back(std::move(h));
+    }
+    return p;
+  }
+
+ private:
+  const LocalFrame& frame_;
+};
+
+// ---- Crossings (Tag:highway=crossing, Tag:footway=crossing) -----------------------------
+
+// A crossing at every candidate node that lies on a carriageway (a road that is not
+// pedestrian): across the widest such road there, as long as its carriageway is wide.
+std::vector<std::pair<int64_t, Crossing>> FindCrossings(const Collector& data,
+                                                        const Projector& project) {
+  std::map<int64_t, osmium::Location> candidates = data.crossing_nodes;
+  candidates.insert(data.crossing_way_nodes.begin(), data.crossing_way_nodes.end());
+  // The best road at each candidate: (road index, point index).
+  std::map<int64_t, std::pair<size_t, size_t>> best;
+  for (size_t r = 0; r < data.roads.size(); ++r) {
+    const RawRoad& raw = data.roads[r];
+    if (raw.road.kind == RoadKind::kPedestrian) continue;
+    for (size_t i = 0; i < raw.node_ids.size(); ++i) {
+      if (!candidates.contains(raw.node_ids[i])) continue;
+      auto [it, inserted] = best.emplace(raw.node_ids[i], std::make_pair(r, i));
+      const RawRoad& other = data.roads[it->second.first];
+      if (!inserted && std::make_tuple(-raw.road.carriageway_width(), raw.way_id) <
+                           std::make_tuple(-other.road.carriageway_width(), other.way_id)) {
+        it->second = {r, i};
+      }
+    }
+  }
+  std::vector<std::pair<int64_t, Crossing>> out;
+  for (const auto& [node_id, where] : best) {
+    const RawRoad& raw = data.roads[where.first];
+    const size_t i = where.second;
+    const size_t before = i > 0 ? i - 1 : i;
+    const size_t after = i + 1 < raw.points.size() ? i + 1 : i;
+    const Eigen::Vector2d tangent =
+        (project(raw.points[after]) - project(raw.points[before])).normalized();
+    Crossing c;
+    c.center = project(raw.points[i]);
+    c.along = Eigen::Vector2d(-tangent.y(), tangent.x());  // the road's left
+    c.length = raw.road.carriageway_width();
+    out.emplace_back(node_id, c);
+  }
+  return out;
+}
+
+void CheckReadable(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) {
+    throw std::runtime_error("OSM file '" + file + "' does not exist");
+  }
+  if (std::filesystem::is_directory(file, ec)) {
+    throw std::runtime_error("OSM file '" + file + "' is a directory");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("OSM file '" + file + "' cannot be opened for reading");
+}
+
+// The centre of the data read, for a file without a header box and a config without
+// bbox or origin.
+LatLon DataCentre(const Collector& data) {
+  osmium::Box box;
+  for (const auto& b : data.buildings)
+    for (const auto& p : b.parts)
+      for (const auto& l : p.outer) box.extend(l);
+  for (const auto& a : data.areas)
+    for (const auto& p : a.parts)
+      for (const auto& l : p.outer) box.extend(l);
+  for (const auto& r : data.roads)
+    for (const auto& l : r.points) box.extend(l);
+  for (const auto& p : data.props) box.extend(p.location);
+  if (!box.valid()) return {};
+  return {(box.bottom_left().lat() + box.top_right().lat()) / 2,
+          (box.bottom_left().lon() + box.top_right().lon()) / 2};
+}
+
+}  // namespace
+
+// ---- Tags ------------------------------------------------------------------------------
+
+std::optional<double> ParseLength(std::string_view value) {
+  std::string_view s = Trim(value);
+  const std::optional<double> number = TakeNumber(s);
+  if (!number) return std::nullopt;
+  s = Trim(s);
+  double metres = 0.0;
+  if (s.empty() || s == "m" || s == "metre" || s == "metres" || s == "meter" || s == "meters") {
+    metres = *number;
+  } else if (s == "ft" || s == "feet") {
+    metres = *number * kFoot;
+  } else if (s.front() == '\'') {  // 40' or 12'6"
+    s = Trim(s.substr(1));
+    double inches = 0.0;
+    if (!s.empty()) {
+      const std::optional<double> in = TakeNumber(s);
+      if (!in || Trim(s) != "\"") return std::nullopt;
+      inches = *in;
+    }
+    metres = *number * kFoot + inches * kInch;
+  } else {
+    return std::nullopt;
+  }
+  if (!(metres > 0.0)) return std::nullopt;
+  return metres;
+}
+
+std::optional<RoadKind> RoadKindOf(std::string_view highway) {
+  static const std::map<std::string_view, RoadKind> kKinds = {
+      {"motorway", RoadKind::kPrimary},
+      {"motorway_link", RoadKind::kPrimary},
+      {"trunk", RoadKind::kPrimary},
+      {"trunk_link", RoadKind::kPrimary},
+      {"primary", RoadKind::kPrimary},
+      {"primary_link", RoadKind::kPrimary},
+      {"secondary", RoadKind::kSecondary},
+      {"secondary_link", RoadKind::kSecondary},
+      {"tertiary", RoadKind::kTertiary},
+      {"tertiary_link", RoadKind::kTertiary},
+      {"residential", RoadKind::kResidential},
+      {"unclassified", RoadKind::kResidential},
+      {"living_street", RoadKind::kResidential},
+      {"road", RoadKind::kResidential},
+      {"service", RoadKind::kService},
+      {"track", RoadKind::kService},
+      {"pedestrian", RoadKind::kPedestrian},
+      {"footway", RoadKind::kPedestrian},
+      {"path", RoadKind::kPedestrian},
+      {"steps", RoadKind::kPedestrian},
+      {"cycleway", RoadKind::kPedestrian},
+      {"bridleway", RoadKind::kPedestrian},
+  };
+  const auto it = kKinds.find(highway);
+  if (it == kKinds.end()) return std::nullopt;
+  return it->second;
+}
+
+SidewalkSides ParseSidewalk(std::string_view value, RoadKind kind) {
+  value = Trim(value);
+  if (value == "both" || value == "yes") return {true, true};
+  if (value == "left") return {true, false};
+  if (value == "right") return {false, true};
+  if (value == "no" || value == "none" || value == "separate") return {false, false};
+  const bool by_kind = kind == RoadKind::kPrimary || kind == RoadKind::kSecondary ||
+                       kind == RoadKind::kTertiary || kind == RoadKind::kResidential;
+  return {by_kind, by_kind};
+}
+
+int DefaultLanes(RoadKind kind, bool oneway) {
+  switch (kind) {
+    case RoadKind::kPrimary:
+      return oneway ? 2 : 4;
+    case RoadKind::kSecondary:
+    case RoadKind::kTertiary:
+    case RoadKind::kResidential:
+      return oneway ? 1 : 2;
+    case RoadKind::kService:
+    case RoadKind::kPedestrian:
+      return 1;
+  }
+  return 1;
+}
+
+double DefaultLaneWidth(RoadKind kind) {
+  switch (kind) {
+    case RoadKind::kPrimary:
+      return 3.5;
+    case RoadKind::kSecondary:
+      return 3.25;
+    case RoadKind::kTertiary:
+    case RoadKind::kResidential:
+      return 3.0;
+    case RoadKind::kService:
+      return 3.5;  // one lane for both directions
+    case RoadKind::kPedestrian:
+      return 2.5;
+  }
+  return 3.0;
+}
+
+double SeededHeight(const OsmConfig& config, uint64_t source_id) {
+  const uint64_t span =
+      static_cast<uint64_t>(std::max(0, config.max_seeded_levels - config.min_seeded_levels)) + 1;
+  const uint64_t h = SplitMix64(config.seed ^ SplitMix64(source_id));
+  return static_cast<double>(config.min_seeded_levels + static_cast<int>(h % span)) *
+         config.level_height;
+}
+
+// ---- Config ----------------------------------------------------------------------------
+
+std::string Validate(const OsmConfig& config) {
+  std::string errors;
+  auto check = [&errors](bool ok, const std::string& field, double value,
+                         const std::string& constraint) {
+    if (!ok)
+      errors += field + " = " + Number(value) + ". Violated constraint: " + constraint + "\n";
+  };
+  if (config.file.empty()) errors += "file is empty. Violated constraint: file names an OSM file\n";
+  auto latitude = [&check](const std::string& field, double v) {
+    check(std::isfinite(v) && v >= -90.0 && v <= 90.0, field, v, "-90 <= " + field + " <= 90");
+  };
+  auto longitude = [&check](const std::string& field, double v) {
+    check(std::isfinite(v) && v >= -180.0 && v <= 180.0, field, v, "-180 <= " + field + " <= 180");
+  };
+  if (config.bbox) {
+    const LatLonBox& b = *config.bbox;
+    latitude("bbox.min_lat", b.min_lat);
+    latitude("bbox.max_lat", b.max_lat);
+    longitude("bbox.min_lon", b.min_lon);
+    longitude("bbox.max_lon", b.max_lon);
+    check(b.min_lat < b.max_lat, "bbox.min_lat", b.min_lat,
+          "bbox.min_lat < bbox.max_lat (" + Number(b.max_lat) + ")");
+    check(b.min_lon < b.max_lon, "bbox.min_lon", b.min_lon,
+          "bbox.min_lon < bbox.max_lon (" + Number(b.max_lon) + ")");
+  }
+  if (config.origin) {
+    latitude("origin.lat", config.origin->lat);
+    longitude("origin.lon", config.origin->lon);
+  }
+  check(std::isfinite(config.level_height) && config.level_height > 0.0, "level_height",
+        config.level_height, "level_height > 0");
+  check(config.min_seeded_levels >= 1, "min_seeded_levels", config.min_seeded_levels,
+        "min_seeded_levels >= 1");
+  check(config.max_seeded_levels >= config.min_seeded_levels, "max_seeded_levels",
+        config.max_seeded_levels,
+        "max_seeded_levels >= min_seeded_levels (" + Number(config.min_seeded_levels) + ")");
+  check(std::isfinite(config.sidewalk_width) && config.sidewalk_width > 0.0, "sidewalk_width",
+        config.sidewalk_width, "sidewalk_width > 0");
+  check(config.kerb_height >= 0.10 && config.kerb_height <= 0.15, "kerb_height", config.kerb_height,
+        "0.10 <= kerb_height <= 0.15");
+  return errors;
+}
+
+// ---- Loading ---------------------------------------------------------------------------
+
+WorldDescription LoadOsmWorld(const OsmConfig& config) {
+  if (const std::string e = Validate(config); !e.empty()) throw std::invalid_argument(e);
+  CheckReadable(config.file);
+
+  Collector data(config);
+  osmium::Box header_box;
+  using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
+  try {
+    const osmium::io::File file(config.file);
+    // Pass 1: the multipolygon relations and the ways they need (osmium's
+    // MultipolygonManager); pass 2: everything, with node locations on the ways.
+    osmium::area::Assembler::config_type assembler_config;
+    osmium::TagsFilter filter{false};
+    for (const char* key : {"building", "landuse", "leisure", "place", "amenity", "highway",
+                            "area:highway", "surface"}) {
+      filter.add_rule(true, osmium::TagMatcher{key});
+    }
+    osmium::area::MultipolygonManager<osmium::area::Assembler> manager{assembler_config, filter};
+    osmium::relations::read_relations(file, manager);
+
+    Index index;
+    osmium::handler::NodeLocationsForWays<Index> locations{index};
+    locations.ignore_errors();  // extracts cut ways at their border: keep what is there
+    osmium::io::Reader reader(file, osmium::osm_entity_bits::object);
+    header_box = reader.header().box();
+    osmium::apply(
+        reader, locations, data,
+        manager.handler([&data](osmium::memory::Buffer&& buffer) { osmium::apply(buffer, data); }));
+    reader.close();
+  } catch (const std::exception& e) {
+    throw std::runtime_error("OSM file '" + config.file + "': " + e.what());
+  }
+  if (data.objects == 0) {
+    throw std::runtime_error("OSM file '" + config.file +
+                             "' holds no OSM nodes, ways or relations (is it an OSM file?)");
+  }
+
+  LatLon origin;
+  if (config.origin) {
+    origin = *config.origin;
+  } else if (config.bbox) {
+    origin = {(config.bbox->min_lat + config.bbox->max_lat) / 2,
+              (config.bbox->min_lon + config.bbox->max_lon) / 2};
+  } else if (header_box.valid()) {
+    origin = {(header_box.bottom_left().lat() + header_box.top_right().lat()) / 2,
+              (header_box.bottom_left().lon() + header_box.top_right().lon()) / 2};
+  } else {
+    origin = DataCentre(data);
+  }
+  const LocalFrame frame(origin.lat, origin.lon);
+  const Projector project(frame);
+
+  WorldDescription world;
+  world.name =
+      !config.name.empty() ? config.name : std::filesystem::path(config.file).filename().string();
+  world.georeference.latitude = origin.lat;
+  world.georeference.longitude = origin.lon;
+  world.georeference.projection = frame.projection();
+  world.georeference.attribution = "© OpenStreetMap contributors";
+
+  Rect clip;  // the box in metres, or everything
+  if (config.bbox) {
+    const LatLonBox& b = *config.bbox;
+    for (const double lat : {b.min_lat, b.max_lat}) {
+      for (const double lon : {b.min_lon, b.max_lon}) clip.Add(frame.Forward(lat, lon));
+    }
+  } else {
+    clip.min = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
+    clip.max = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  }
+  Rect extent;  // of what is kept, the bounds without a box
+
+  uint32_t next_id = 1;
+  auto take_id = [&next_id] {
+    if (next_id >= kDynamicInstanceBase) {
+      throw std::runtime_error("LoadOsmWorld: more objects than static instance ids");
+    }
+    return next_id++;
+  };
+  // Ways before relations, each in id order.
+  auto osm_order = [](int64_t a, int64_t b) {
+    return std::make_pair(a < 0, a < 0 ? -a : a) < std::make_pair(b < 0, b < 0 ? -b : b);
+  };
+
+  std::sort(
+      data.buildings.begin(), data.buildings.end(),
+      [&](const RawBuilding& a, const RawBuilding& b) { return osm_order(a.osm_id, b.osm_id); });
+  for (const RawBuilding& raw : data.buildings) {
+    for (const GeoPolygon& part : raw.parts) {
+      std::optional<Polygon> polygon = project.PolygonOf(part);
+      if (!polygon || !clip.Contains(Centroid(polygon->outer))) continue;
+      Building b;
+      b.id = take_id();
+      b.source_id = SourceId(raw.osm_id);
+      for (const auto& p : polygon->outer) extent.Add(p);
+      b.footprint = std::move(*polygon);
+      b.height = raw.height;
+      b.height_from_tags = raw.height_from_tags;
+      world.buildings.push_back(std::move(b));
+    }
+  }
+
+  std::vector<size_t> road_order(data.roads.size());
+  for (size_t i = 0; i < road_order.size(); ++i) road_order[i] = i;
+  std::sort(road_order.begin(), road_order.end(),
+            [&](size_t a, size_t b) { return data.roads[a].way_id < data.roads[b].way_id; });
+  for (const size_t r : road_order) {
+    const RawRoad& raw = data.roads[r];
+    std::vector<Eigen::Vector2d> line;
+    line.reserve(raw.points.size());
+    for (const auto& l : raw.points) line.push_back(project(l));
+    for (auto& piece : ClipPolyline(line, clip)) {
+      if (Length(piece) < 1e-6) continue;
+      Road road = raw.road;
+      road.id = take_id();
+      for (const auto& p : piece) extent.Add(p);
+      road.centerline = std::move(piece);
+      world.roads.push_back(std::move(road));
+    }
+  }
+
+  std::sort(data.areas.begin(), data.areas.end(),
+            [&](const RawArea& a, const RawArea& b) { return osm_order(a.osm_id, b.osm_id); });
+  for (const RawArea& raw : data.areas) {
+    for (const GeoPolygon& part : raw.parts) {
+      std::optional<Polygon> polygon = project.PolygonOf(part);
+      if (!polygon || !clip.Contains(Centroid(polygon->outer))) continue;
+      Area a;
+      a.id = take_id();
+      for (const auto& p : polygon->outer) extent.Add(p);
+      a.polygon = std::move(*polygon);
+      a.surface = raw.surface;
+      world.areas.push_back(std::move(a));
+    }
+  }
+
+  for (auto& [node_id, crossing] : FindCrossings(data, project)) {
+    if (!clip.Contains(crossing.center)) continue;
+    crossing.id = take_id();
+    extent.Add(crossing.center);
+    world.crossings.push_back(crossing);
+  }
+
+  std::sort(data.props.begin(), data.props.end(),
+            [](const RawProp& a, const RawProp& b) { return a.node_id < b.node_id; });
+  for (const RawProp& raw : data.props) {
+    const Eigen::Vector2d p = project(raw.location);
+    if (!clip.Contains(p)) continue;
+    Prop prop = raw.prop;
+    prop.id = take_id();
+    prop.position = p;
+    extent.Add(p);
+    world.props.push_back(prop);
+  }
+
+  if (config.bbox) {
+    world.min = clip.min;
+    world.max = clip.max;
+  } else if (extent.Valid()) {
+    world.min = extent.min;
+    world.max = extent.max;
+  }
+  return world;
+}
+
+}  // namespace navgraph::sim
