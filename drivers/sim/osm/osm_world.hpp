@@ -59,6 +59,12 @@ struct OsmConfig {
   std::string name;
 };
 
+// The simulator's real-city district: La Condamine, Monaco, between the port (Port
+// Hercule) and the Rock, ≈ 700 m x 690 m around (43.7345, 7.4185). From the 2019 Monaco
+// extract (data/osm/monaco-latest.osm.pbf) it holds 446 buildings, 457 road pieces
+// (22.6 km of centreline), 103 crossings, 14 areas and 167 props.
+inline constexpr LatLonBox kMonacoCondamine{43.7314, 7.41415, 43.7376, 7.42285};
+
 // "" or one message per violated constraint, naming the field and its value.
 std::string Validate(const OsmConfig& config);
 
