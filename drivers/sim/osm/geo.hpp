@@ -8,6 +8,9 @@
 
 namespace navgraph::sim {
 
+// Thread-compatible: each frame owns its PROJ context and transform, so frames on
+// different threads are independent, but one frame must not be used from two threads at
+// once (PROJ's PJ objects keep per-call state, even in Forward/Inverse).
 class LocalFrame {
  public:
   // A transverse Mercator frame centred on (latitude, longitude) [deg], scale 1: its

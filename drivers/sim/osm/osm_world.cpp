@@ -12,8 +12,8 @@
 #include <osmium/handler/node_locations_for_ways.hpp>
 #include <osmium/index/map/flex_mem.hpp>
 #include <osmium/io/any_input.hpp>
-#include <osmium/relations/manager_util.hpp>
 #include <osmium/tags/tags_filter.hpp>
+#include <osmium/thread/pool.hpp>
 #include <osmium/visitor.hpp>
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -718,6 +718,9 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
   osmium::Box header_box;
   using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
   try {
+    // Our own decoding pool rather than osmium's process-wide one: no threads outlive
+    // the call.
+    osmium::thread::Pool pool(1);
     const osmium::io::File file(config.file);
     // Pass 1: the multipolygon relations and the ways they need (osmium's
     // MultipolygonManager); pass 2: everything, with node locations on the ways.
@@ -728,12 +731,17 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
       filter.add_rule(true, osmium::TagMatcher{key});
     }
     osmium::area::MultipolygonManager<osmium::area::Assembler> manager{assembler_config, filter};
-    osmium::relations::read_relations(file, manager);
+    {
+      osmium::io::Reader relations(file, osmium::osm_entity_bits::relation, pool);
+      osmium::apply(relations, manager);
+      relations.close();
+    }
+    manager.prepare_for_lookup();
 
     Index index;
     osmium::handler::NodeLocationsForWays<Index> locations{index};
     locations.ignore_errors();  // extracts cut ways at their border: keep what is there
-    osmium::io::Reader reader(file, osmium::osm_entity_bits::object);
+    osmium::io::Reader reader(file, osmium::osm_entity_bits::object, pool);
     header_box = reader.header().box();
     osmium::apply(
         reader, locations, data,

@@ -8,8 +8,10 @@
 //
 // Not read: min_height / building:min_level and building:part (a building is one prism
 // from the ground), roof shapes, layers and bridges (everything lies on z = 0). Roads in
-// tunnels (tunnel=yes) and indoor highways are left out; they are not visible from the
-// street.
+// tunnels (tunnel=yes, building_passage) and indoor highways are left out; they are not
+// visible from the street. world.hpp's Road has one sidewalk width for both sides, so a
+// road with a sidewalk on one side only (sidewalk=left/right) gets it on both; props
+// stand at base_z = 0.
 
 #include <cstdint>
 #include <optional>
