@@ -9,6 +9,7 @@ packages=(
   libyaml-cpp-dev libproj-dev libspdlog-dev libfmt-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   libpcap-dev libzstd-dev liblz4-dev libtinyxml2-dev tcpdump
+  libembree-dev libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev zlib1g-dev
   clang libclang-rt-14-dev nodejs
   python3 clang-format
 )
