@@ -324,7 +324,8 @@ WalkNetwork BuildWalkNetwork(const WorldIndex& index, std::span<const Vector2d> 
     const double half = road.carriageway_width() / 2;
     if (WorldIndex::Drivable(road)) {
       if (!(road.sidewalk_width > 0.3)) continue;
-      for (const double side : {1.0, -1.0}) {
+      for (const double side : {1.0, -1.0}) {  // +1: left of the centerline's direction
+        if (!(side > 0 ? road.sidewalk_left : road.sidewalk_right)) continue;
         Candidate c;
         c.line = OffsetPolyline(road.centerline, side * (half + road.sidewalk_width / 2));
         c.half_width = std::max(road.sidewalk_width / 2 - 0.3, 0.05);

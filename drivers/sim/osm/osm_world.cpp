@@ -267,6 +267,8 @@ class Collector : public osmium::handler::Handler {
     if (!sidewalk_width) sidewalk_width = ParseLength(Tag(tags, "sidewalk:both:width"));
     road.sidewalk_width =
         (sides.left || sides.right) ? sidewalk_width.value_or(config_.sidewalk_width) : 0.0;
+    road.sidewalk_left = sides.left;
+    road.sidewalk_right = sides.right;
     road.kerb_height = config_.kerb_height;
     roads.push_back(std::move(raw));
   }

@@ -145,7 +145,8 @@ class Placer {
     for (size_t r = 0; r < w_.roads.size(); ++r) {
       const Road& road = w_.roads[r];
       if (road.kind == RoadKind::kPedestrian || road.sidewalk_width <= 0.0) continue;
-      for (int side : {1, -1}) {
+      for (int side : {1, -1}) {  // +1: right of the centerline's direction
+        if (!(side > 0 ? road.sidewalk_right : road.sidewalk_left)) continue;
         StreetTrees(r, side);
         Poles(r, side);
       }

@@ -55,7 +55,9 @@ struct Road {
   std::vector<Eigen::Vector2d> centerline;  // ≥ 2 points
   int lanes = 2;                            // total, both directions
   double lane_width = 3.0;                  // [m]
-  double sidewalk_width = 2.0;              // [m] each side; 0 = none
+  double sidewalk_width = 2.0;              // [m] each side that has one; 0 = none
+  bool sidewalk_left = true;                // left of the centerline's direction
+  bool sidewalk_right = true;
   double kerb_height = 0.12;                // [m] sidewalk top above the road, 0.10–0.15
   bool oneway = false;
 
