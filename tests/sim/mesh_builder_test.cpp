@@ -620,6 +620,12 @@ WorldDescription MessyWorld() {
   bow.footprint.outer = {{60, 20}, {70, 30}, {70, 20}, {60, 30}};  // self-crossing
   bow.height = 9;
   w.buildings.push_back(bow);
+  Building ell;  // concave, turned by 30°: triangulated
+  ell.id = 52;
+  for (const Vec2& q : std::vector<Vec2>{{0, 0}, {12, 0}, {12, 4}, {4, 4}, {4, 10}, {0, 10}})
+    ell.footprint.outer.push_back(Vec2(55, 40) + Eigen::Rotation2Dd(a).toRotationMatrix() * q);
+  ell.height = 15;
+  w.buildings.push_back(ell);
   Building sliver;
   sliver.id = 51;
   sliver.footprint.outer = {{20, 20}, {20, 20}, {25, 20.01}};  // degenerate
@@ -694,7 +700,8 @@ TEST(MessyWorld, OverlappingWaysStayConsistent) {
   EXPECT_GT(checked, 500);
   // The duplicated and reversed diagonal: the band's kerb is the highest of the copies
   // (0.15 m), the carriageway belongs to the first way (id 1).
-  const Vec2 d(std::cos(0.5236), std::sin(0.5236)), n(-d.y(), d.x());
+  const double a = 0.5236;
+  const Vec2 d(std::cos(a), std::sin(a)), n(-d.y(), d.x());
   const Vec2 on_band = Vec2(5, 5) + 15 * d + 4.0 * n;
   const auto band = down.Down(on_band.x(), on_band.y());
   ASSERT_TRUE(band.has_value());
@@ -709,6 +716,28 @@ TEST(MessyWorld, OverlappingWaysStayConsistent) {
   ASSERT_TRUE(kerb.has_value());
   EXPECT_EQ(m.label[kerb->triangle], Lab(PointLabel::kCurb));
   EXPECT_NEAR(kerb->t, 3.0, cell * std::sqrt(2.0));
+  // Roofs: the bow-tie's from the raster (its two lobes), the L's triangulated (4 triangles,
+  // none over its notch).
+  const auto lobe = down.Down(61.5, 25);
+  ASSERT_TRUE(lobe.has_value());
+  EXPECT_EQ(m.label[lobe->triangle], Lab(PointLabel::kBuilding));
+  EXPECT_NEAR(lobe->point.z(), 9.0, 1e-5);
+  const auto between = down.Down(65, 21);
+  ASSERT_TRUE(between.has_value());
+  EXPECT_NEAR(between->point.z(), 0.0, 1e-6);
+  const Eigen::Matrix2d rot = Eigen::Rotation2Dd(a).toRotationMatrix();
+  const Vec2 in_ell = Vec2(55, 40) + rot * Vec2(2, 8), notch = Vec2(55, 40) + rot * Vec2(8, 8);
+  const auto ell_roof = down.Down(in_ell.x(), in_ell.y());
+  ASSERT_TRUE(ell_roof.has_value());
+  EXPECT_EQ(m.instance[ell_roof->triangle], 52u);
+  EXPECT_NEAR(ell_roof->point.z(), 15.0, 1e-5);
+  const auto in_notch = down.Down(notch.x(), notch.y());
+  ASSERT_TRUE(in_notch.has_value());
+  EXPECT_NE(m.instance[in_notch->triangle], 52u);
+  size_t ell_roof_triangles = 0;
+  for (size_t t = 0; t < m.size(); ++t)
+    if (m.instance[t] == 52u && Normal(m, t).z() > 0.99) ++ell_roof_triangles;
+  EXPECT_EQ(ell_roof_triangles, 4u);
   // The footway is paved and flush.
   const auto path = down.Down(20, 42.5);
   ASSERT_TRUE(path.has_value());

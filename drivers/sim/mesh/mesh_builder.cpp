@@ -231,8 +231,11 @@ struct Segment {
 
 class GroundBuilder {
  public:
-  GroundBuilder(const WorldDescription& world, const MeshConfig& config, WorldMesh& mesh)
-      : w_(world), c_(config), mesh_(mesh), cell_(config.ground_cell) {
+  // raster_roof[b]: building b's roof comes from the raster (its footprint has holes or
+  // could not be triangulated).
+  GroundBuilder(const WorldDescription& world, const MeshConfig& config,
+                const std::vector<bool>& raster_roof, WorldMesh& mesh)
+      : w_(world), c_(config), raster_roof_(raster_roof), mesh_(mesh), cell_(config.ground_cell) {
     nx_ = static_cast<int64_t>(std::ceil((w_.max.x() - w_.min.x()) / cell_ - 1e-9));
     ny_ = static_cast<int64_t>(std::ceil((w_.max.y() - w_.min.y()) / cell_ - 1e-9));
     nx_ = std::max<int64_t>(nx_, 1);
@@ -537,39 +540,57 @@ class GroundBuilder {
     return {LabelOf(PointLabel::kGround), c_.ground_material, 0.f, 0};
   }
 
-  // Greedy meshing: grow a run of equal cells along x, then grow it along y while the whole
-  // run matches; each rectangle is two triangles (and a roof for a building).
+  // Greedy meshing: grow a run of cells of equal key along x, then grow it along y while the
+  // whole run matches; each rectangle is two triangles. Two passes: the ground, where a
+  // building's cells are plain ground (its floor, hidden by the walls, merges with the
+  // ground around it), and the roofs of the buildings whose footprint could not be
+  // triangulated (raster_roof_).
   void MeshSurfaces(const Tile& t, int64_t iw, int64_t ih) {
+    const uint64_t ground = Code(kCatGround, 0), none = Code(kCatNone, 0);
+    Greedy(
+        t, iw, ih, [&](uint64_t code) { return CategoryOf(code) == kCatBuilding ? ground : code; },
+        [&](uint64_t key, float x0, float y0, float x1, float y1) {
+          const CellSurface s = SurfaceOf(key);
+          AddQuad(mesh_, {x0, y0, s.z}, {x1, y0, s.z}, {x1, y1, s.z}, {x0, y1, s.z}, s.label,
+                  s.instance, s.material);
+        });
+    if (!c_.roofs) return;
+    Greedy(
+        t, iw, ih,
+        [&](uint64_t code) {
+          return CategoryOf(code) == kCatBuilding && raster_roof_[IndexOf(code)] ? code : none;
+        },
+        [&](uint64_t key, float x0, float y0, float x1, float y1) {
+          if (key == none) return;
+          const Building& b = w_.buildings[IndexOf(key)];
+          const auto z = static_cast<float>(std::max(0.0, b.height));
+          AddQuad(mesh_, {x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z},
+                  LabelOf(PointLabel::kBuilding), b.id, Material::kConcrete);
+        });
+  }
+
+  template <typename KeyOf, typename Emit>
+  void Greedy(const Tile& t, int64_t iw, int64_t ih, const KeyOf& key_of, const Emit& emit) {
     std::vector<uint8_t> done(static_cast<size_t>(iw * ih), 0);
-    auto code_at = [&](int64_t i, int64_t j) { return t.code[t.At(i + 1, j + 1)]; };
+    auto key_at = [&](int64_t i, int64_t j) { return key_of(t.code[t.At(i + 1, j + 1)]); };
     auto done_at = [&](int64_t i, int64_t j) -> uint8_t& {
       return done[static_cast<size_t>(j * iw + i)];
     };
     for (int64_t j = 0; j < ih; ++j) {
       for (int64_t i = 0; i < iw; ++i) {
         if (done_at(i, j)) continue;
-        const uint64_t code = code_at(i, j);
+        const uint64_t key = key_at(i, j);
         int64_t i2 = i;
-        while (i2 + 1 < iw && !done_at(i2 + 1, j) && code_at(i2 + 1, j) == code) ++i2;
+        while (i2 + 1 < iw && !done_at(i2 + 1, j) && key_at(i2 + 1, j) == key) ++i2;
         int64_t j2 = j;
         for (bool grow = true; grow && j2 + 1 < ih;) {
           for (int64_t k = i; k <= i2 && grow; ++k)
-            grow = !done_at(k, j2 + 1) && code_at(k, j2 + 1) == code;
+            grow = !done_at(k, j2 + 1) && key_at(k, j2 + 1) == key;
           if (grow) ++j2;
         }
         for (int64_t jj = j; jj <= j2; ++jj)
           for (int64_t ii = i; ii <= i2; ++ii) done_at(ii, jj) = 1;
-        const float x0 = X(t.i0 + 1 + i), x1 = X(t.i0 + 2 + i2);
-        const float y0 = Y(t.j0 + 1 + j), y1 = Y(t.j0 + 2 + j2);
-        const CellSurface s = SurfaceOf(code);
-        AddQuad(mesh_, {x0, y0, s.z}, {x1, y0, s.z}, {x1, y1, s.z}, {x0, y1, s.z}, s.label,
-                s.instance, s.material);
-        if (CategoryOf(code) == kCatBuilding && c_.roofs) {
-          const Building& b = w_.buildings[IndexOf(code)];
-          const auto z = static_cast<float>(std::max(0.0, b.height));
-          AddQuad(mesh_, {x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z},
-                  LabelOf(PointLabel::kBuilding), b.id, Material::kConcrete);
-        }
+        emit(key, X(t.i0 + 1 + i), Y(t.j0 + 1 + j), X(t.i0 + 2 + i2), Y(t.j0 + 2 + j2));
       }
     }
   }
@@ -654,6 +675,7 @@ class GroundBuilder {
 
   const WorldDescription& w_;
   const MeshConfig& c_;
+  const std::vector<bool>& raster_roof_;
   WorldMesh& mesh_;
   double cell_;
   int64_t nx_ = 0, ny_ = 0, tiles_x_ = 0, tiles_y_ = 0;
@@ -662,6 +684,63 @@ class GroundBuilder {
   double max_sidewalk_ = 0.0;
   Bins bins_;
 };
+
+// ---------------------------------------------------------------------------------------
+// Roofs: ear clipping of a simple footprint without holes (counter-clockwise triangles).
+// False if the ring is degenerate or not simple (no ear is found), and the caller takes
+// the raster roof instead.
+
+double Cross(const Vec2& o, const Vec2& a, const Vec2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+bool EarClip(const std::vector<Vec2>& input, std::vector<std::array<Vec2, 3>>& triangles) {
+  std::vector<Vec2> ring;
+  for (const Vec2& p : input)
+    if (ring.empty() || (p - ring.back()).norm() > 1e-9) ring.push_back(p);
+  while (ring.size() > 1 && (ring.front() - ring.back()).norm() <= 1e-9) ring.pop_back();
+  if (ring.size() < 3 || ring.size() > 4096) return false;
+  const double area = SignedArea(ring);
+  if (std::abs(area) < 1e-9) return false;
+  if (area < 0) std::reverse(ring.begin(), ring.end());
+  const double eps = 1e-12 * std::max(1.0, std::abs(area));
+  std::vector<size_t> idx(ring.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::vector<std::array<Vec2, 3>> out;
+  while (idx.size() > 3) {
+    bool clipped = false;
+    for (size_t k = 0; k < idx.size() && !clipped; ++k) {
+      const size_t ip = idx[(k + idx.size() - 1) % idx.size()], ic = idx[k],
+                   in = idx[(k + 1) % idx.size()];
+      const Vec2 &a = ring[ip], &b = ring[ic], &c = ring[in];
+      const double turn = Cross(a, b, c);
+      if (std::abs(turn) <= eps) {  // collinear: drop the middle vertex
+        idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
+        clipped = true;
+        break;
+      }
+      if (turn < 0) continue;  // reflex
+      bool empty = true;
+      for (size_t m : idx) {
+        if (m == ip || m == ic || m == in) continue;
+        const Vec2& p = ring[m];
+        if (Cross(a, b, p) >= -eps && Cross(b, c, p) >= -eps && Cross(c, a, p) >= -eps) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      out.push_back({a, b, c});
+      idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(k));
+      clipped = true;
+    }
+    if (!clipped) return false;
+  }
+  if (Cross(ring[idx[0]], ring[idx[1]], ring[idx[2]]) > eps)
+    out.push_back({ring[idx[0]], ring[idx[1]], ring[idx[2]]});
+  triangles.insert(triangles.end(), out.begin(), out.end());
+  return true;
+}
 
 // ---------------------------------------------------------------------------------------
 // Buildings: a wall per footprint edge, facing away from the building (outer rings
@@ -923,7 +1002,25 @@ WorldMesh BuildWorldMesh(const WorldDescription& world, const MeshConfig& config
     throw std::invalid_argument("BuildWorldMesh: MeshConfig: " + error);
   CheckDescription(world);
   WorldMesh mesh;
-  GroundBuilder(world, config, mesh).Build();
+  // Roofs: the footprint's triangulation where it is simple and without holes, else cells
+  // of the ground raster at the roof height.
+  std::vector<bool> raster_roof(world.buildings.size(), false);
+  std::vector<std::array<Vec2, 3>> roof;
+  for (size_t i = 0; i < world.buildings.size() && config.roofs; ++i) {
+    const Building& b = world.buildings[i];
+    roof.clear();
+    if (!b.footprint.holes.empty() || !EarClip(b.footprint.outer, roof)) {
+      raster_roof[i] = true;
+      continue;
+    }
+    const auto z = static_cast<float>(std::max(0.0, b.height));
+    for (const auto& t : roof)
+      mesh.AddTriangle(Vec3f(static_cast<float>(t[0].x()), static_cast<float>(t[0].y()), z),
+                       Vec3f(static_cast<float>(t[1].x()), static_cast<float>(t[1].y()), z),
+                       Vec3f(static_cast<float>(t[2].x()), static_cast<float>(t[2].y()), z),
+                       LabelOf(PointLabel::kBuilding), b.id, Material::kConcrete);
+  }
+  GroundBuilder(world, config, raster_roof, mesh).Build();
   for (const Building& b : world.buildings) {
     AddRing(mesh, b.footprint.outer, false, b.height, b.id, config);
     for (const auto& hole : b.footprint.holes) AddRing(mesh, hole, true, b.height, b.id, config);

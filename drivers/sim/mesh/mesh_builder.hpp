@@ -6,16 +6,26 @@
 // height change") and road surfaces of different materials (asphalt, paving, grass,
 // gravel, paint) for the intensity cue.
 //
-// The ground is rasterised, not built from polygons: every cell of a grid (ground_cell)
-// gets one class by priority — building > carriageway (crossing paint on it) > sidewalk
-// band > pedestrian way > area > plain ground — then runs of cells of the same surface are
-// merged greedily into rectangles, and a vertical face is put on every cell edge where
-// the two sides differ in height (the kerbs), merged into long runs. One layer of cells
-// cannot overlap itself, so overlapping or duplicate OSM ways, self-touching polygons and
-// junctions of any shape give a ground without holes and without z-fighting; the price
-// is that a kerb not parallel to a grid axis is a staircase of one cell (its error is at
-// most half a cell). The grid is worked in square tiles, so memory does not grow with the
-// world (a 1 km × 1 km world at 0.2 m is 25 M cells, never held at once).
+// The ground is rasterised, not built from polygons. Every cell of a grid (ground_cell)
+// gets one class, by priority:
+//   building (plain ground, its floor) > carriageway (kRoad; kCrossing on a zebra stripe)
+//   > sidewalk band (kSidewalk at the road's kerb_height; the highest where bands overlap;
+//     flush at a crossing, see dropped_kerbs) > pedestrian way (kSidewalk, flush)
+//   > area (grass kGrass, gravel kGravel, paving kGround, asphalt kRoad, paint kCrossing, at
+//     its elevation; the last area listed wins) > plain ground (kGround).
+// Runs of cells of the same surface are merged greedily into rectangles, and a vertical
+// face (kCurb, kConcrete, facing the lower side) is put on every cell edge where the two
+// sides differ in height — none against a building, whose wall stands there — merged into
+// long runs. One layer of cells cannot overlap itself, so overlapping or duplicate OSM
+// ways, self-touching polygons and junctions of any shape give a ground without holes or
+// z-fighting, which a vector union of buffered roads does not guarantee on such input.
+// The price: a kerb not parallel to a grid axis is a staircase of one cell (the kerb line
+// is within half a cell of the true one) and costs more triangles. The grid is worked in
+// square tiles with a one-cell margin, so memory does not grow with the world.
+// Measured (RelWithDebInfo, one core): a 600 m × 600 m grid city (136 buildings, 15
+// roads, 518 props) gives 272 k triangles in 0.5 s; a 1 km × 1 km world of 60 winding
+// roads and 400 turned buildings 1.1 M triangles (250 k ground, 280 k kerb, 565 k walls)
+// in 1.7 s, 85 MB peak.
 //
 // Thread-compatible: BuildWorldMesh and the shape helpers only touch their arguments.
 
@@ -49,8 +59,11 @@ struct MeshConfig {
   double window_top = 2.4;     // [m] above the floor (≤ floor_height)
   double window_width = 1.5;   // [m]
   double pier_width = 1.0;     // [m] facade between windows and at the wall's ends
-  // Flat roofs at the building height (kBuilding, kConcrete), from the ground raster (so
-  // stepped like a diagonal kerb); a floor at z = 0 (kGround) lies under every building.
+  // Flat roofs at the building height (kBuilding, kConcrete): the footprint ear-clipped
+  // where it is a simple ring without holes, else (courtyards, self-crossing OSM rings) the
+  // footprint's raster cells, stepped like a diagonal kerb. The ground raster runs on under
+  // every building as plain ground (its floor), so a vertical ray always hits the ground
+  // even with roofs off.
   bool roofs = true;
 
   // Props and unit shapes.
