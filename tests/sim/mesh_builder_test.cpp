@@ -477,6 +477,38 @@ TEST_F(SmallWorldTest, PropsAreWhereThePropsAre) {
   EXPECT_NEAR(roof.point.z(), 1.5, 1e-4);
 }
 
+TEST(GroundElevation, AtKerbHeightTheSidewalksBackEdgeIsFlush) {
+  // Kerb faces along road 1's back edges (|y| = 5) that span x = 8.
+  auto back_kerbs = [](const WorldMesh& m) {
+    size_t n = 0;
+    for (size_t t = 0; t < m.size(); ++t) {
+      double lo = 1e9, hi = -1e9, y = 0;
+      for (int k = 0; k < 3; ++k) {
+        lo = std::min(lo, V(m, t, k).x());
+        hi = std::max(hi, V(m, t, k).x());
+        y += V(m, t, k).y() / 3;
+      }
+      if (m.label[t] == Lab(PointLabel::kCurb) && std::abs(std::abs(y) - 5.0) < 0.2 && lo <= 8 &&
+          hi >= 8)
+        ++n;
+    }
+    return n;
+  };
+  const WorldDescription w = SmallWorld();
+  MeshConfig raised;
+  raised.ground_elevation = 0.12;
+  const WorldMesh flat = BuildWorldMesh(w), level = BuildWorldMesh(w, raised);
+  EXPECT_GT(back_kerbs(flat), 0u);
+  EXPECT_EQ(back_kerbs(level), 0u);
+  const DownCaster down(level, 2.0);
+  EXPECT_NEAR(down.Down(50, -5.5)->point.z(), 0.12, 1e-6);
+  // The front kerb is still there.
+  const auto h = CastAll(level, Vec3(8.7, 0, 0.05), Vec3(0, 1, 0));
+  ASSERT_TRUE(h.has_value());
+  EXPECT_EQ(level.label[h->triangle], Lab(PointLabel::kCurb));
+  EXPECT_NEAR(h->point.y(), 3.0, 0.2);
+}
+
 // Edges of a mesh by exact vertex positions: closed iff every directed edge has its reverse.
 bool Closed(const WorldMesh& m) {
   std::map<std::array<float, 6>, int> edges;

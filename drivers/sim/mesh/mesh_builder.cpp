@@ -532,12 +532,12 @@ class GroundBuilder {
       case kCatPaint:
         return {LabelOf(PointLabel::kCrossing), Material::kPaint, 0.f, w_.crossings[i].id};
       case kCatBuilding:  // the floor under the building
-        return {LabelOf(PointLabel::kGround), c_.ground_material, 0.f, 0};
       case kCatGround:
       case kCatNone:
         break;
     }
-    return {LabelOf(PointLabel::kGround), c_.ground_material, 0.f, 0};
+    return {LabelOf(PointLabel::kGround), c_.ground_material,
+            static_cast<float>(c_.ground_elevation), 0};
   }
 
   // Greedy meshing: grow a run of cells of equal key along x, then grow it along y while the
@@ -812,6 +812,8 @@ std::string Validate(const MeshConfig& c) {
     return fail("tile_cells", c.tile_cells, "16 <= tile_cells <= 4096");
   if (static_cast<size_t>(c.ground_material) >= static_cast<size_t>(Material::kCount))
     return fail("ground_material", static_cast<double>(c.ground_material), "a Material");
+  if (!(std::abs(c.ground_elevation) <= 1.0))
+    return fail("ground_elevation", c.ground_elevation, "|ground_elevation| <= 1");
   if (!(c.max_ground_cells >= 1.0))
     return fail("max_ground_cells", c.max_ground_cells, "max_ground_cells >= 1");
   if (!(c.stripe_width > 0.0 && std::isfinite(c.stripe_width)))

@@ -42,7 +42,11 @@ struct MeshConfig {
   double ground_cell = 0.2;  // [m] cell edge of the ground grid; kerbs are exact to ±cell/2
   int tile_cells = 256;      // [cells] edge of a square work tile (memory bound, ≥ 16)
   Material ground_material = Material::kPaving;  // plain ground (kGround) outside all else
-  double max_ground_cells = 2e9;                 // refuse worlds whose grid exceeds this many cells
+  // [m] height of the plain ground (and the floors under buildings). At 0 a sidewalk is a
+  // raised slab with a step at its back edge too; at the kerb height (0.12) its back edge
+  // is flush with the ground behind and a road without sidewalks has a kerb instead.
+  double ground_elevation = 0.0;
+  double max_ground_cells = 2e9;  // refuse worlds whose grid exceeds this many cells
 
   // Pedestrian crossings (zebra): paint stripes parallel to the road, alternating with
   // asphalt across it, starting with paint at one end of the crossing.
