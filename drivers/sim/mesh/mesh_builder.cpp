@@ -300,9 +300,11 @@ class GroundBuilder {
     for (size_t i = 0; i < w_.crossings.size(); ++i) {
       const Crossing& x = w_.crossings[i];
       // The dropped kerb reaches over the sidewalk of the road the crossing is on (the
-      // nearest centerline); one more cell so that no sliver of kerb is left.
+      // nearest centerline of a road with a carriageway: OSM maps the crossing's footway as
+      // a way of its own); one more cell so that no sliver of kerb is left.
       double best = std::numeric_limits<double>::infinity(), sidewalk = max_sidewalk_;
       for (const Segment& s : segments_) {
+        if (w_.roads[s.road].kind == RoadKind::kPedestrian) continue;
         const double d = SegmentDistance(x.center, s.a, s.b);
         if (d < best) {
           best = d;
