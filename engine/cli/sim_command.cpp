@@ -17,7 +17,10 @@ namespace {
 class Progress final : public sim::SimSink {
  public:
   Progress(sim::SimSink& inner, const sim::Simulator& s, bool quiet)
-      : inner_(inner), sim_(s), quiet_(quiet), start_(std::chrono::steady_clock::now()),
+      : inner_(inner),
+        sim_(s),
+        quiet_(quiet),
+        start_(std::chrono::steady_clock::now()),
         last_(start_) {}
   void OnLidar(const sim::LidarPacket& p, int64_t stamp) override {
     inner_.OnLidar(p, stamp);
@@ -92,9 +95,8 @@ int RunSim(const SimArgs& args, const std::atomic<bool>* stop) {
     std::fprintf(stderr,
                  "sim: %s: %zu buildings, %zu roads, %zu props, %zu triangles; route %.0f m; "
                  "built in %.1f s\n",
-                 world.name.c_str(), world.buildings.size(), world.roads.size(),
-                 world.props.size(), simulator->mesh().size(), length,
-                 simulator->stats().setup_seconds);
+                 world.name.c_str(), world.buildings.size(), world.roads.size(), world.props.size(),
+                 simulator->mesh().size(), length, simulator->stats().setup_seconds);
   }
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -148,8 +150,9 @@ int RunSim(const SimArgs& args, const std::atomic<bool>* stop) {
                      static_cast<unsigned long long>(c.odometry),
                      static_cast<unsigned long long>(c.imu),
                      static_cast<unsigned long long>(c.fixes));
-        std::fprintf(stderr, "sim: wrote %s/{sensors.mcap, lidar.pcap, world.png, summary.json, "
-                             "ground_truth/}\n",
+        std::fprintf(stderr,
+                     "sim: wrote %s/{sensors.mcap, lidar.pcap, world.png, summary.json, "
+                     "ground_truth/}\n",
                      args.out_dir.c_str());
       }
     }

@@ -7,6 +7,8 @@
 #include "sim/core/ground_truth.hpp"
 #include "sim/core/lidar.hpp"
 #include "sim/core/raycast.hpp"
+#include "sim/mesh/mesh_builder.hpp"
+#include "sim/world/procedural_city.hpp"
 #include "velodyne/hdl32e.hpp"
 
 namespace navgraph::sim {
@@ -208,7 +210,8 @@ TEST(SimGroundTruth, LabelsFollowTheDecodersPointsAndAgreeWithGeometry) {
   std::vector<velodyne::Revolution> twins, clouds;
   for (int p = 0; p < 181 * 3 + 10; ++p) {
     LidarPacket packet;
-    lidar.Next(caster, [&](double t) { return Fixed(t, height); }, &packet);
+    lidar.Next(
+        caster, [&](double t) { return Fixed(t, height); }, &packet);
     const int64_t receive = int64_t{1'780'000'000} * 1'000'000'000 +
                             static_cast<int64_t>(packet.last_firing * 1e9) + 100'000;
     truth.Add(packet, receive, &labels, &twins);
@@ -243,6 +246,61 @@ TEST(SimGroundTruth, LabelsFollowTheDecodersPointsAndAgreeWithGeometry) {
     EXPECT_GT(ground, 10000);
     EXPECT_GT(walls, 1000);
   }
+}
+
+TEST(SimRayCaster, FindsTheGroundUnderEveryRayOfACity) {
+  // Rays straight down on a grid of 0.1 m — on the ground cells' shared edges and
+  // corners (0.2 m cells) as well as between them: none may slip through.
+  CityConfig city;
+  city.blocks_x = 2;
+  city.blocks_y = 2;
+  const WorldDescription world = GenerateCity(city);
+  RayCaster caster(BuildWorldMesh(world));
+  std::vector<Eigen::Vector3f> origins, directions;
+  size_t misses = 0, rays = 0;
+  for (double y = world.min.y() + 0.1; y < world.max.y() - 0.1; y += 0.1) {
+    origins.clear();
+    for (double x = world.min.x() + 0.1; x < world.max.x() - 0.1; x += 0.1)
+      origins.emplace_back(static_cast<float>(x), static_cast<float>(y), 200.f);
+    directions.assign(origins.size(), Eigen::Vector3f(0, 0, -1));
+    std::vector<Hit> hits(origins.size());
+    caster.Cast(origins, directions, 300.f, hits);
+    for (const Hit& h : hits) misses += !h.hit;
+    rays += hits.size();
+  }
+  EXPECT_GT(rays, 1'000'000u);
+  EXPECT_EQ(misses, 0u);
+}
+
+TEST(SimRayCaster, MovingPartsAreHitWithTheirLabelAndNormal) {
+  WorldMesh ground;
+  ground.AddTriangle({-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, kGround, 1, Material::kAsphalt);
+  ground.AddTriangle({-50, -50, 0}, {50, 50, 0}, {-50, 50, 0}, kGround, 1, Material::kAsphalt);
+  RayCaster caster(ground);
+  BodyPart torso;
+  torso.shape = Shape::kBox;
+  // A 0.4 × 0.3 × 0.6 box centred at (5, 0, 1.2).
+  torso.transform.leftCols<3>() = Eigen::Vector3f(0.4f, 0.3f, 0.6f).asDiagonal();
+  torso.transform.col(3) = Eigen::Vector3f(5, 0, 1.2f);
+  torso.label = 7;
+  torso.instance = kDynamicInstanceBase + 3;
+  caster.SetDynamic(std::span<const BodyPart>(&torso, 1));
+  const Hit h = caster.Cast({0, 0, 1.2f}, {1, 0, 0}, 100.f);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.distance, 4.8f, 1e-4);
+  EXPECT_EQ(h.label, 7);
+  EXPECT_EQ(h.instance, kDynamicInstanceBase + 3);
+  EXPECT_NEAR(h.normal.x(), -1.f, 1e-5);
+  // Moved away: the ray reaches the ground behind instead.
+  torso.transform.col(3) = Eigen::Vector3f(5, 3, 1.2f);
+  caster.SetDynamic(std::span<const BodyPart>(&torso, 1));
+  EXPECT_FALSE(caster.Cast({0, 0, 1.2f}, {1, 0, 0}, 100.f).hit);
+  const Hit g = caster.Cast({0, 0, 1.2f}, Eigen::Vector3f(1, 0, -1).normalized(), 100.f);
+  ASSERT_TRUE(g.hit);
+  EXPECT_EQ(g.label, kGround);
+  EXPECT_NEAR(g.distance, 1.2f * std::sqrt(2.f), 1e-4);
+  caster.SetDynamic({});
+  EXPECT_EQ(caster.dynamic_parts(), 0u);
 }
 
 }  // namespace

@@ -57,9 +57,9 @@ class SimRun : public testing::Test {
 fs::path* SimRun::dir_ = nullptr;
 
 TEST_F(SimRun, WritesTheLogAndTheGroundTruth) {
-  for (const char* f : {"sensors.mcap", "lidar.pcap", "world.png", "summary.json",
-                        "ground_truth/trajectory.tum", "ground_truth/lidar.tum",
-                        "ground_truth/actors.csv", "ground_truth/world.json"})
+  for (const char* f :
+       {"sensors.mcap", "lidar.pcap", "world.png", "summary.json", "ground_truth/trajectory.tum",
+        "ground_truth/lidar.tum", "ground_truth/actors.csv", "ground_truth/world.json"})
     EXPECT_TRUE(fs::is_regular_file(*dir_ / f)) << f;
   log::McapReader reader(*dir_ / "sensors.mcap");
   EXPECT_TRUE(reader.complete());
@@ -98,9 +98,9 @@ TEST_F(SimRun, TheRealDecoderReadsThePacketsAndTheLabelsPairWithItsClouds) {
     }
     return true;
   });
-  EXPECT_EQ(assembler.stats().bad_size + assembler.stats().foreign_model +
-                assembler.stats().bad_blocks,
-            0u);
+  EXPECT_EQ(
+      assembler.stats().bad_size + assembler.stats().foreign_model + assembler.stats().bad_blocks,
+      0u);
   ASSERT_GE(clouds.size(), 25u);
   std::map<uint16_t, uint64_t> by_class;
   for (const auto& r : clouds) {
@@ -127,9 +127,9 @@ TEST_F(SimRun, TheRealDecoderReadsThePacketsAndTheLabelsPairWithItsClouds) {
 
 TEST_F(SimRun, TheSameSeedGivesTheSameBytes) {
   const fs::path again = Simulate("b");
-  for (const char* f : {"sensors.mcap", "lidar.pcap", "ground_truth/trajectory.tum",
-                        "ground_truth/lidar.tum", "ground_truth/actors.csv",
-                        "ground_truth/world.json", "world.png"})
+  for (const char* f :
+       {"sensors.mcap", "lidar.pcap", "ground_truth/trajectory.tum", "ground_truth/lidar.tum",
+        "ground_truth/actors.csv", "ground_truth/world.json", "world.png"})
     EXPECT_TRUE(Slurp(*dir_ / f) == Slurp(again / f)) << f << " differs between two runs";
 }
 

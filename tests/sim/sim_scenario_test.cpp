@@ -20,8 +20,8 @@ std::string ErrorOf(const std::string& text) {
 TEST(SimScenario, ShippedScenariosLoad) {
   for (const char* name : {"default", "small", "monaco"}) {
     SCOPED_TRACE(name);
-    const Scenario s = LoadScenario(std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/scenarios/" +
-                                    name + ".yaml");
+    const Scenario s =
+        LoadScenario(std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/scenarios/" + name + ".yaml");
     EXPECT_EQ(s.name, name);
     EXPECT_GT(s.start_time_ns, 0);
   }

@@ -11,6 +11,30 @@ namespace navgraph::sim {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
+
+// Counter-based noise of one firing (SplitMix64 of the seed and the firing's index;
+// Steele et al. 2014): independent of the order and number of other draws.
+class FiringNoise {
+ public:
+  FiringNoise(uint64_t seed, uint64_t firing) : key_(Mix(seed ^ Mix(firing))) {}
+  double Uniform(uint64_t k) const { return static_cast<double>(Mix(key_ + k) >> 11) * 0x1.0p-53; }
+  // Two independent standard normals (Box–Muller).
+  std::pair<double, double> Normals() const {
+    const double u = 1.0 - Uniform(2);  // (0, 1]
+    const double v = Uniform(3);
+    const double r = std::sqrt(-2.0 * std::log(u));
+    return {r * std::cos(2.0 * M_PI * v), r * std::sin(2.0 * M_PI * v)};
+  }
+
+ private:
+  static uint64_t Mix(uint64_t x) {
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+  }
+  uint64_t key_;
+};
 constexpr int64_t kHourNs = int64_t{3600} * 1'000'000'000;
 
 }  // namespace
@@ -39,8 +63,7 @@ std::string Validate(const LidarConfig& c) {
 Hdl32eSim::Hdl32eSim(const LidarConfig& config, int64_t epoch_ns)
     : config_(config),
       calibration_(velodyne::LoadCalibration(config.calibration)),
-      epoch_ns_(epoch_ns),
-      random_(config.seed) {
+      epoch_ns_(epoch_ns) {
   if (const std::string e = Validate(config); !e.empty()) throw std::invalid_argument(e);
   for (int j = 0; j < velodyne::kHdl32eLasers; ++j) {
     const velodyne::LaserCorrection& l = calibration_.lasers[j];
@@ -49,7 +72,15 @@ Hdl32eSim::Hdl32eSim(const LidarConfig& config, int64_t epoch_ns)
                   l.vertical_offset_m,
                   l.horizontal_offset_m,
                   l.distance_m,
-                  l.rotational_deg * kDegToRad};
+                  l.rotational_deg * kDegToRad,
+                  std::cos(l.rotational_deg * kDegToRad),
+                  std::sin(l.rotational_deg * kDegToRad)};
+  }
+  cos_azimuth_.resize(36000);
+  sin_azimuth_.resize(36000);
+  for (int a = 0; a < 36000; ++a) {
+    cos_azimuth_[a] = std::cos(a * 0.01 * kDegToRad);
+    sin_azimuth_[a] = std::sin(a * 0.01 * kDegToRad);
   }
 }
 
@@ -76,7 +107,7 @@ void Hdl32eSim::Next(const RayCaster& world,
   const double max_range = config_.max_range;
 
   std::array<velodyne::FiringBlock, kBlocksPerPacket> blocks{};
-  std::array<Eigen::Vector3f, kHdl32eLasers> directions;
+  std::array<Eigen::Vector3f, kHdl32eLasers> directions, origins;
   std::array<Hit, kHdl32eLasers> hits;
   out->returns = 0;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
@@ -93,18 +124,21 @@ void Hdl32eSim::Next(const RayCaster& world,
     for (int j = 0; j < kHdl32eLasers; ++j) {
       const Laser& l = lasers_[j];
       // The azimuth the decoder gives this laser (it interpolates across the cycle).
-      const double azimuth =
-          static_cast<double>((a0 % 36000) + (delta * j + 20) / 40) * 0.01 * kDegToRad -
-          l.rotation_rad;
-      const double ca = std::cos(azimuth), sa = std::sin(azimuth);
+      const auto counts = static_cast<size_t>(((a0 % 36000) + (delta * j + 20) / 40) % 36000);
+      double ca = cos_azimuth_[counts], sa = sin_azimuth_[counts];
+      if (l.rotation_rad != 0.0) {  // the angle a - rot
+        const double c = ca * l.cos_rotation + sa * l.sin_rotation;
+        sa = sa * l.cos_rotation - ca * l.sin_rotation;
+        ca = c;
+      }
       const Eigen::Vector3d d(l.cos_vert * ca, -l.cos_vert * sa, l.sin_vert);
       const Eigen::Vector3d o(-l.vert_offset * l.sin_vert * ca + l.horiz_offset * sa,
                               l.vert_offset * l.sin_vert * sa + l.horiz_offset * ca,
                               l.vert_offset * l.cos_vert);
       directions[j] = (rotation * d).cast<float>();
-      const Eigen::Vector3f origin = (pose * o).cast<float>();
-      hits[j] = world.Cast(origin, directions[j], static_cast<float>(max_range));
+      origins[j] = (pose * o).cast<float>();
     }
+    world.Cast(origins, directions, static_cast<float>(max_range), hits);
     for (int j = 0; j < kHdl32eLasers; ++j) {
       const Hit& h = hits[j];
       const int slot = b * kHdl32eLasers + j;
@@ -112,26 +146,27 @@ void Hdl32eSim::Next(const RayCaster& world,
       out->instance[slot] = 0;
       blocks[b].distance[j] = 0;
       blocks[b].intensity[j] = 0;
-      // Every firing draws the same number of random numbers, hit or not, so that a
-      // change in one return does not shift the noise of all the others.
-      const double u_detect = random_.Uniform();
-      const double u_dropout = random_.Uniform();
-      const double n_range = random_.Normal();
-      const double n_intensity = random_.Normal();
       if (!h.hit || h.distance < config_.min_range || h.distance > max_range) continue;
+      // The noise of a firing is a function of (seed, firing): a change in one return does
+      // not shift the noise of all the others, and a miss costs nothing.
+      FiringNoise noise(config_.seed, (first_cycle + b) * kHdl32eLasers + j);
       const double cos_incidence = std::abs(static_cast<double>(h.normal.dot(directions[j])));
       if (cos_incidence < cos_max_incidence) continue;
       const MaterialProperties& m = PropertiesOf(h.material);
-      const double retro = m.retro * std::pow(cos_incidence, 4.0);
+      const double c2 = cos_incidence * cos_incidence;
+      const double retro = m.retro * c2 * c2;
       const double albedo = m.reflectivity + retro;
       const double r = h.distance;
       const double strength = albedo * cos_incidence / (r * r);
       if (config_.detection_s50 > 0.0) {
-        const double p = 1.0 / (1.0 + std::pow(config_.detection_s50 / strength,
-                                               1.0 / config_.detection_softness));
-        if (u_detect >= p) continue;
+        const double ratio = config_.detection_s50 / strength;
+        const double p = 1.0 / (1.0 + (config_.detection_softness == 0.5
+                                           ? ratio * ratio
+                                           : std::pow(ratio, 1.0 / config_.detection_softness)));
+        if (noise.Uniform(0) >= p) continue;
       }
-      if (u_dropout < m.dropout * (2.0 - cos_incidence)) continue;
+      if (noise.Uniform(1) < m.dropout * (2.0 - cos_incidence)) continue;
+      const auto [n_range, n_intensity] = noise.Normals();
       const double measured = r + config_.range_noise * n_range - lasers_[j].distance_correction;
       const uint16_t counts = velodyne::DistanceCounts(measured);
       if (counts == 0) continue;

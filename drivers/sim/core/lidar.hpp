@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
-#include "sim/world/random.hpp"
 #include "sim/core/raycast.hpp"
 #include "velodyne/calibration.hpp"
 #include "velodyne/hdl32e.hpp"
@@ -78,13 +78,14 @@ class Hdl32eSim {
  private:
   struct Laser {
     double cos_vert, sin_vert, vert_offset, horiz_offset, distance_correction, rotation_rad;
+    double cos_rotation, sin_rotation;
   };
   LidarConfig config_;
   velodyne::Calibration calibration_;
   std::array<Laser, velodyne::kHdl32eLasers> lasers_{};
   int64_t epoch_ns_;
   uint64_t packet_index_ = 0;
-  Rng random_;
+  std::vector<double> cos_azimuth_, sin_azimuth_;  // of the 36000 encoder steps
 };
 
 }  // namespace navgraph::sim

@@ -93,9 +93,8 @@ struct LiveServer::Impl {
   // Waits until the event at simulation time t is due.
   void Pace(int64_t stamp_ns) {
     const double t = static_cast<double>(stamp_ns - sim.scenario().start_time_ns) * 1e-9;
-    const auto due =
-        start + std::chrono::duration_cast<Clock::duration>(
-                    std::chrono::duration<double>((t - t0) / options.rate));
+    const auto due = start + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>((t - t0) / options.rate));
     const auto now = Clock::now();
     if (due > now) {
       std::this_thread::sleep_until(due);

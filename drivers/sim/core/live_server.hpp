@@ -44,8 +44,7 @@ class LiveServer final : public SimSink {
   void OnWheel(std::string_view line, int64_t stamp_ns) override;
   void OnGyro(std::string_view line, int64_t stamp_ns) override;
   void OnGnss(std::span<const std::string> lines, int64_t stamp_ns) override;
-  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor,
-               int64_t stamp_ns) override;
+  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor, int64_t stamp_ns) override;
   void OnActors(std::span<const ActorState> actors, int64_t stamp_ns) override;
 
  private:

@@ -28,25 +28,31 @@ std::string Tum(int64_t stamp_ns, const Eigen::Isometry3d& pose) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%lld.%09lld %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n",
                 static_cast<long long>(stamp_ns / 1'000'000'000),
-                static_cast<long long>(stamp_ns % 1'000'000'000), t.x(), t.y(), t.z(), q.x(),
-                q.y(), q.z(), q.w());
+                static_cast<long long>(stamp_ns % 1'000'000'000), t.x(), t.y(), t.z(), q.x(), q.y(),
+                q.z(), q.w());
   return buf;
 }
 
 const char* ActivityName(Activity a) {
   switch (a) {
-    case Activity::kWalking: return "walking";
-    case Activity::kCrossing: return "crossing";
-    case Activity::kStanding: return "standing";
-    case Activity::kNextToWall: return "next_to_object";
-    case Activity::kDriving: return "driving";
+    case Activity::kWalking:
+      return "walking";
+    case Activity::kCrossing:
+      return "crossing";
+    case Activity::kStanding:
+      return "standing";
+    case Activity::kNextToWall:
+      return "next_to_object";
+    case Activity::kDriving:
+      return "driving";
   }
   return "?";
 }
 
 json Ring(const std::vector<Eigen::Vector2d>& ring) {
   json r = json::array();
-  for (const auto& p : ring) r.push_back({std::round(p.x() * 1000) / 1000, std::round(p.y() * 1000) / 1000});
+  for (const auto& p : ring)
+    r.push_back({std::round(p.x() * 1000) / 1000, std::round(p.y() * 1000) / 1000});
   return r;
 }
 
@@ -212,7 +218,8 @@ LogWriter::LogWriter(const Simulator& simulator, LogWriterOptions options)
   m.actors_csv << "stamp_ns,id,kind,activity,group,x,y,z,heading,vx,vy,height,width\n";
   std::ofstream wj(dir / "ground_truth" / "world.json");
   wj << WorldJson(world).dump(1) << "\n";
-  if (!wj) throw std::runtime_error((dir / "ground_truth" / "world.json").string() + ": write failed");
+  if (!wj)
+    throw std::runtime_error((dir / "ground_truth" / "world.json").string() + ": write failed");
 }
 
 LogWriter::~LogWriter() {
@@ -289,7 +296,7 @@ void LogWriter::Finish(double wall_seconds) {
     ro.trajectory = m.path;
     for (auto& [id, t] : m.pedestrian_tracks) ro.pedestrian_tracks.push_back(t);
     for (auto& [id, t] : m.car_tracks) ro.car_tracks.push_back(t);
-    ro.title = m.sim.scenario().name + " — " + std::to_string(world.buildings.size()) +
+    ro.title = m.sim.scenario().name + ": " + std::to_string(world.buildings.size()) +
                " buildings, " + std::to_string(m.pedestrian_tracks.size()) + " pedestrians";
     RenderTopDown(world, ro, (dir / "world.png").string());
   }
@@ -316,18 +323,12 @@ void LogWriter::Finish(double wall_seconds) {
   j["setup_s"] = s.setup_seconds;
   j["wall_s"] = wall_seconds;
   j["real_time_factor"] = wall_seconds > 0 ? simulated / wall_seconds : 0.0;
-  j["counts"] = {{"packets", c.packets},
-                 {"lidar_returns", s.returns},
-                 {"revolutions", c.revolutions},
-                 {"labelled_points", c.labelled_points},
-                 {"odometry", c.odometry},
-                 {"imu", c.imu},
-                 {"gnss_fixes", c.fixes},
-                 {"poses", c.poses},
-                 {"actor_frames", c.actor_frames},
-                 {"pedestrians", m.pedestrian_tracks.size()},
-                 {"cars", m.car_tracks.size()},
-                 {"decode_issues", c.decode_issues}};
+  j["counts"] = {{"packets", c.packets},           {"lidar_returns", s.returns},
+                 {"revolutions", c.revolutions},   {"labelled_points", c.labelled_points},
+                 {"odometry", c.odometry},         {"imu", c.imu},
+                 {"gnss_fixes", c.fixes},          {"poses", c.poses},
+                 {"actor_frames", c.actor_frames}, {"pedestrians", m.pedestrian_tracks.size()},
+                 {"cars", m.car_tracks.size()},    {"decode_issues", c.decode_issues}};
   std::ofstream out(dir / "summary.json");
   out << j.dump(2) << "\n";
   if (!out) throw std::runtime_error((dir / "summary.json").string() + ": write failed");

@@ -47,8 +47,7 @@ class LogWriter final : public SimSink {
   void OnWheel(std::string_view line, int64_t stamp_ns) override;
   void OnGyro(std::string_view line, int64_t stamp_ns) override;
   void OnGnss(std::span<const std::string> lines, int64_t stamp_ns) override;
-  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor,
-               int64_t stamp_ns) override;
+  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor, int64_t stamp_ns) override;
   void OnActors(std::span<const ActorState> actors, int64_t stamp_ns) override;
 
   // Flushes and closes every file, writes world.png and summary.json. `wall_seconds`:

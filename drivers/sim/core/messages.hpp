@@ -40,15 +40,14 @@ class MessageSink : public SimSink {
   void OnWheel(std::string_view line, int64_t stamp_ns) override;
   void OnGyro(std::string_view line, int64_t stamp_ns) override;
   void OnGnss(std::span<const std::string> lines, int64_t stamp_ns) override;
-  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor,
-               int64_t stamp_ns) override;
+  void OnTruth(const RobotState& robot, const Eigen::Isometry3d& sensor, int64_t stamp_ns) override;
   void OnActors(std::span<const ActorState> actors, int64_t stamp_ns) override;
   // End of the simulation: the GNSS epoch and the revolution still held.
   void Flush();
 
   struct Counts {
-    uint64_t packets = 0, revolutions = 0, labelled_points = 0, odometry = 0, imu = 0,
-             fixes = 0, poses = 0, actor_frames = 0, decode_issues = 0;
+    uint64_t packets = 0, revolutions = 0, labelled_points = 0, odometry = 0, imu = 0, fixes = 0,
+             poses = 0, actor_frames = 0, decode_issues = 0;
   };
   const Counts& counts() const;
 

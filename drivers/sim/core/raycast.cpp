@@ -3,10 +3,14 @@
 #include <embree3/rtcore.h>
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "sim/mesh/mesh_builder.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -22,6 +26,10 @@ RTCScene BuildTriangleScene(RTCDevice device, const WorldMesh& mesh, RTCBuildQua
   RTCScene scene = rtcNewScene(device);
   if (scene == nullptr) ThrowEmbree(device, "rtcNewScene");
   rtcSetSceneBuildQuality(scene, quality);
+  // Not RTC_SCENE_FLAG_ROBUST: it costs 40% of the LIDAR's speed (measured with
+  // sim_bench). The fast test lets a ray through an exact shared edge of two triangles
+  // (≈0.5% of rays cast down on a grid aligned with the ground cells, none on a grid
+  // off it); Cast re-casts the rays going down that missed (sim_lidar_test).
   if (!mesh.triangles.empty()) {
     RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
@@ -51,65 +59,20 @@ RTCScene BuildTriangleScene(RTCDevice device, const WorldMesh& mesh, RTCBuildQua
   return scene;
 }
 
-// The unit shapes of crowd.hpp: box [-0.5, 0.5]^3, cylinder r 0.5 along z in
-// [-0.5, 0.5] (12 sides), sphere r 0.5 (an icosahedron subdivided once, 80 faces).
+// The unit shapes of crowd.hpp (sim/mesh builds them as it builds the props).
 WorldMesh UnitShape(Shape shape) {
   WorldMesh mesh;
-  using V = Eigen::Vector3f;
-  auto tri = [&mesh](const V& a, const V& b, const V& c) {
-    mesh.AddTriangle(a, b, c, 0, 0, Material::kClothDark);
-  };
-  auto quad = [&tri](const V& a, const V& b, const V& c, const V& d) {
-    tri(a, b, c);
-    tri(a, c, d);
-  };
+  const ShapeTransform identity = ShapeTransform::Identity();
   switch (shape) {
-    case Shape::kBox: {
-      const float h = 0.5f;
-      const V p[8] = {{-h, -h, -h}, {h, -h, -h}, {h, h, -h}, {-h, h, -h},
-                      {-h, -h, h},  {h, -h, h},  {h, h, h},  {-h, h, h}};
-      quad(p[0], p[3], p[2], p[1]);  // bottom
-      quad(p[4], p[5], p[6], p[7]);  // top
-      quad(p[0], p[1], p[5], p[4]);
-      quad(p[1], p[2], p[6], p[5]);
-      quad(p[2], p[3], p[7], p[6]);
-      quad(p[3], p[0], p[4], p[7]);
+    case Shape::kBox:
+      AddBox(mesh, identity, 0, 0, Material::kClothDark);
       break;
-    }
-    case Shape::kCylinder: {
-      constexpr int kSides = 12;
-      for (int i = 0; i < kSides; ++i) {
-        const float a0 = 2.f * static_cast<float>(M_PI) * i / kSides;
-        const float a1 = 2.f * static_cast<float>(M_PI) * (i + 1) / kSides;
-        const V b0(0.5f * std::cos(a0), 0.5f * std::sin(a0), -0.5f);
-        const V b1(0.5f * std::cos(a1), 0.5f * std::sin(a1), -0.5f);
-        const V t0(b0.x(), b0.y(), 0.5f), t1(b1.x(), b1.y(), 0.5f);
-        quad(b0, b1, t1, t0);
-        tri(V(0, 0, 0.5f), t0, t1);
-        tri(V(0, 0, -0.5f), b1, b0);
-      }
+    case Shape::kCylinder:
+      AddCylinder(mesh, identity, 0, 0, Material::kClothDark, 12);
       break;
-    }
-    case Shape::kSphere: {
-      const float g = (1.f + std::sqrt(5.f)) / 2.f;
-      std::vector<V> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
-                          {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
-                          {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-      const int f[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                            {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                            {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                            {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-      auto on = [](const V& p) { return V(0.5f * p.normalized()); };
-      for (const auto& t : f) {
-        const V a = on(v[t[0]]), b = on(v[t[1]]), c = on(v[t[2]]);
-        const V ab = on(a + b), bc = on(b + c), ca = on(c + a);
-        tri(a, ab, ca);
-        tri(b, bc, ab);
-        tri(c, ca, bc);
-        tri(ab, bc, ca);
-      }
+    case Shape::kSphere:
+      AddSphere(mesh, identity, 0, 0, Material::kClothDark, 1);
       break;
-    }
   }
   return mesh;
 }
@@ -255,11 +218,97 @@ Hit RayCaster::Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direct
   return hit;
 }
 
-void RayCaster::Cast(const Eigen::Vector3f& origin, std::span<const Eigen::Vector3f> directions,
-                     float max_range, std::span<Hit> out) const {
-  if (out.size() < directions.size())
-    throw std::invalid_argument("RayCaster::Cast: fewer results than directions");
-  for (size_t i = 0; i < directions.size(); ++i) out[i] = Cast(origin, directions[i], max_range);
+void RayCaster::Cast(std::span<const Eigen::Vector3f> origins,
+                     std::span<const Eigen::Vector3f> directions, float max_range,
+                     std::span<Hit> out) const {
+  if (origins.size() != directions.size() || out.size() < directions.size())
+    throw std::invalid_argument("RayCaster::Cast: origins, directions and results differ in size");
+  const Impl& m = *impl_;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  for (size_t base = 0; base < directions.size(); base += 16) {
+    const size_t n = std::min<size_t>(16, directions.size() - base);
+    for (size_t k = 0; k < 16; ++k) {
+      const size_t i = base + std::min(k, n - 1);
+      valid[k] = k < n ? -1 : 0;
+      rh.ray.org_x[k] = origins[i].x();
+      rh.ray.org_y[k] = origins[i].y();
+      rh.ray.org_z[k] = origins[i].z();
+      rh.ray.dir_x[k] = directions[i].x();
+      rh.ray.dir_y[k] = directions[i].y();
+      rh.ray.dir_z[k] = directions[i].z();
+      rh.ray.tnear[k] = 0.f;
+      rh.ray.tfar[k] = max_range;
+      rh.ray.time[k] = 0.f;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, m.world, &context, &rh);
+    // A ray going down must meet the ground; one that slipped through a shared edge of
+    // two ground cells (Embree's fast, non-watertight test) is cast again 0.1 mm aside.
+    for (size_t k = 0; k < n; ++k) {
+      if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID || !(rh.ray.dir_z[k] < 0.f)) continue;
+      RTCRayHit one;
+      const Eigen::Vector3f o = origins[base + k] + Eigen::Vector3f(1e-4f, 0.7e-4f, 0.f);
+      InitRay(one, o, directions[base + k], max_range);
+      rtcIntersect1(m.world, &context, &one);
+      if (one.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      rh.ray.tfar[k] = one.ray.tfar;
+      rh.hit.geomID[k] = one.hit.geomID;
+      rh.hit.primID[k] = one.hit.primID;
+      rh.hit.Ng_x[k] = one.hit.Ng_x;
+      rh.hit.Ng_y[k] = one.hit.Ng_y;
+      rh.hit.Ng_z[k] = one.hit.Ng_z;
+    }
+    std::array<Eigen::Vector3f, 16> normal;
+    for (size_t k = 0; k < n; ++k) {
+      Hit& hit = out[base + k];
+      hit = Hit{};
+      if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+      const unsigned prim = rh.hit.primID[k];
+      hit.hit = true;
+      hit.distance = rh.ray.tfar[k];
+      hit.label = m.label[prim];
+      hit.instance = m.instance[prim];
+      hit.material = m.material[prim];
+      normal[k] = {rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]};
+    }
+    if (m.active > 0) {
+      // The moving parts, up to the static hit.
+      for (size_t k = 0; k < 16; ++k) {
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, m.dynamic, &context, &rh);
+      for (size_t k = 0; k < n; ++k) {
+        if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        const size_t i = rh.hit.instID[0][k];
+        const BodyPart& part = m.parts[i];
+        Hit& hit = out[base + k];
+        hit.hit = true;
+        hit.distance = rh.ray.tfar[k];
+        hit.label = part.label;
+        hit.instance = part.instance;
+        hit.material = part.material;
+        normal[k] =
+            m.normal_matrix[i] * Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+      }
+    }
+    for (size_t k = 0; k < n; ++k) {
+      Hit& hit = out[base + k];
+      if (!hit.hit) continue;
+      const Eigen::Vector3f& d = directions[base + k];
+      const float len = normal[k].norm();
+      Eigen::Vector3f nk = len > 0.f ? Eigen::Vector3f(normal[k] / len) : Eigen::Vector3f(-d);
+      hit.normal = nk.dot(d) > 0.f ? Eigen::Vector3f(-nk) : nk;
+    }
+  }
 }
 
 }  // namespace navgraph::sim

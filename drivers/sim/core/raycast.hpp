@@ -37,9 +37,11 @@ class RayCaster {
   // Replaces the moving parts. Parts with a singular transform are skipped.
   void SetDynamic(std::span<const BodyPart> parts);
 
-  // Casts rays from `origin` along the unit `directions` up to `max_range` [m]; one
-  // result per direction. Thread-compatible (const, but not with SetDynamic).
-  void Cast(const Eigen::Vector3f& origin, std::span<const Eigen::Vector3f> directions,
+  // Casts rays from `origins[i]` along the unit `directions[i]` up to `max_range` [m];
+  // one result per ray. Rays go to Embree in packets of 16 (one HDL-32E firing is two),
+  // which traverses coherent rays together. Thread-compatible (const, but not with
+  // SetDynamic).
+  void Cast(std::span<const Eigen::Vector3f> origins, std::span<const Eigen::Vector3f> directions,
             float max_range, std::span<Hit> out) const;
   Hit Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const;
 

@@ -170,22 +170,50 @@ class Section {
 #define BIND(section, object, field) section.Get(#field, object.field)
 
 void ReadCity(Section s, CityConfig& c) {
-  BIND(s, c, seed); BIND(s, c, name); BIND(s, c, blocks_x); BIND(s, c, blocks_y);
-  BIND(s, c, block_min); BIND(s, c, block_max); BIND(s, c, intersection_jitter);
-  BIND(s, c, avenue_lanes); BIND(s, c, avenue_lane_width); BIND(s, c, street_lanes);
-  BIND(s, c, street_lane_width); BIND(s, c, sidewalk_min); BIND(s, c, sidewalk_max);
-  BIND(s, c, kerb_min); BIND(s, c, kerb_max); BIND(s, c, crossing_width);
-  BIND(s, c, crossing_setback); BIND(s, c, height_min); BIND(s, c, height_max);
-  BIND(s, c, tower_share); BIND(s, c, tower_height_max); BIND(s, c, setback_max);
-  BIND(s, c, lot_min); BIND(s, c, lot_max); BIND(s, c, alley_share); BIND(s, c, alley_width_max);
-  BIND(s, c, courtyard_block_share); BIND(s, c, park); BIND(s, c, squares);
-  BIND(s, c, edge_depth); BIND(s, c, margin); BIND(s, c, latitude); BIND(s, c, longitude);
+  BIND(s, c, seed);
+  BIND(s, c, name);
+  BIND(s, c, blocks_x);
+  BIND(s, c, blocks_y);
+  BIND(s, c, block_min);
+  BIND(s, c, block_max);
+  BIND(s, c, intersection_jitter);
+  BIND(s, c, avenue_lanes);
+  BIND(s, c, avenue_lane_width);
+  BIND(s, c, street_lanes);
+  BIND(s, c, street_lane_width);
+  BIND(s, c, sidewalk_min);
+  BIND(s, c, sidewalk_max);
+  BIND(s, c, kerb_min);
+  BIND(s, c, kerb_max);
+  BIND(s, c, crossing_width);
+  BIND(s, c, crossing_setback);
+  BIND(s, c, height_min);
+  BIND(s, c, height_max);
+  BIND(s, c, tower_share);
+  BIND(s, c, tower_height_max);
+  BIND(s, c, setback_max);
+  BIND(s, c, lot_min);
+  BIND(s, c, lot_max);
+  BIND(s, c, alley_share);
+  BIND(s, c, alley_width_max);
+  BIND(s, c, courtyard_block_share);
+  BIND(s, c, park);
+  BIND(s, c, squares);
+  BIND(s, c, edge_depth);
+  BIND(s, c, margin);
+  BIND(s, c, latitude);
+  BIND(s, c, longitude);
   s.Finish();
 }
 
 void ReadOsm(Section s, OsmConfig& c) {
-  BIND(s, c, file); BIND(s, c, seed); BIND(s, c, level_height); BIND(s, c, min_seeded_levels);
-  BIND(s, c, max_seeded_levels); BIND(s, c, sidewalk_width); BIND(s, c, kerb_height);
+  BIND(s, c, file);
+  BIND(s, c, seed);
+  BIND(s, c, level_height);
+  BIND(s, c, min_seeded_levels);
+  BIND(s, c, max_seeded_levels);
+  BIND(s, c, sidewalk_width);
+  BIND(s, c, kerb_height);
   BIND(s, c, name);
   std::vector<double> box, origin;
   s.GetNumbers("bbox", box);
@@ -206,25 +234,53 @@ void ReadOsm(Section s, OsmConfig& c) {
 }
 
 void ReadProps(Section s, PropConfig& c) {
-  BIND(s, c, seed); BIND(s, c, tree_spacing_min); BIND(s, c, tree_spacing_max);
-  BIND(s, c, tree_gap_share); BIND(s, c, tree_kerb_offset); BIND(s, c, tree_height_min);
-  BIND(s, c, tree_height_max); BIND(s, c, crown_radius_min); BIND(s, c, crown_radius_max);
-  BIND(s, c, pole_spacing_min); BIND(s, c, pole_spacing_max); BIND(s, c, pole_kerb_offset);
-  BIND(s, c, pole_height_min); BIND(s, c, pole_height_max); BIND(s, c, crossing_bollards);
-  BIND(s, c, square_bollards); BIND(s, c, bench_spacing); BIND(s, c, bench_share);
-  BIND(s, c, parked_car_share); BIND(s, c, parked_car_kerb_gap); BIND(s, c, parked_car_clearance);
-  BIND(s, c, car_length_min); BIND(s, c, car_length_max); BIND(s, c, car_width_min);
-  BIND(s, c, car_width_max); BIND(s, c, car_height_min); BIND(s, c, car_height_max);
-  BIND(s, c, park_tree_spacing); BIND(s, c, park_tree_density); BIND(s, c, park_trees_max);
+  BIND(s, c, seed);
+  BIND(s, c, tree_spacing_min);
+  BIND(s, c, tree_spacing_max);
+  BIND(s, c, tree_gap_share);
+  BIND(s, c, tree_kerb_offset);
+  BIND(s, c, tree_height_min);
+  BIND(s, c, tree_height_max);
+  BIND(s, c, crown_radius_min);
+  BIND(s, c, crown_radius_max);
+  BIND(s, c, pole_spacing_min);
+  BIND(s, c, pole_spacing_max);
+  BIND(s, c, pole_kerb_offset);
+  BIND(s, c, pole_height_min);
+  BIND(s, c, pole_height_max);
+  BIND(s, c, crossing_bollards);
+  BIND(s, c, square_bollards);
+  BIND(s, c, bench_spacing);
+  BIND(s, c, bench_share);
+  BIND(s, c, parked_car_share);
+  BIND(s, c, parked_car_kerb_gap);
+  BIND(s, c, parked_car_clearance);
+  BIND(s, c, car_length_min);
+  BIND(s, c, car_length_max);
+  BIND(s, c, car_width_min);
+  BIND(s, c, car_width_max);
+  BIND(s, c, car_height_min);
+  BIND(s, c, car_height_max);
+  BIND(s, c, park_tree_spacing);
+  BIND(s, c, park_tree_density);
+  BIND(s, c, park_trees_max);
   BIND(s, c, min_gap);
   s.Finish();
 }
 
 void ReadMesh(Section s, MeshConfig& c) {
-  BIND(s, c, ground_cell); BIND(s, c, tile_cells); BIND(s, c, max_ground_cells);
-  BIND(s, c, stripe_width); BIND(s, c, stripe_gap); BIND(s, c, dropped_kerbs);
-  BIND(s, c, floor_height); BIND(s, c, window_bottom); BIND(s, c, window_top);
-  BIND(s, c, window_width); BIND(s, c, pier_width); BIND(s, c, roofs);
+  BIND(s, c, ground_cell);
+  BIND(s, c, tile_cells);
+  BIND(s, c, max_ground_cells);
+  BIND(s, c, stripe_width);
+  BIND(s, c, stripe_gap);
+  BIND(s, c, dropped_kerbs);
+  BIND(s, c, floor_height);
+  BIND(s, c, window_bottom);
+  BIND(s, c, window_top);
+  BIND(s, c, window_width);
+  BIND(s, c, pier_width);
+  BIND(s, c, roofs);
   s.Finish();
 }
 
@@ -252,9 +308,13 @@ void ReadRoute(Section s, RouteSpec& r) {
   s.GetPoints("path", path);
   if (r.kind == RouteSpec::Kind::kPath) r.points = path;
   Section o = s.Child("options");
-  BIND(o, r.options, lateral_offset); BIND(o, r.options, join_tolerance);
-  BIND(o, r.options, snap_distance); BIND(o, r.options, corner_radius);
-  BIND(o, r.options, min_radius); BIND(o, r.options, uturn_radius); BIND(o, r.options, spacing);
+  BIND(o, r.options, lateral_offset);
+  BIND(o, r.options, join_tolerance);
+  BIND(o, r.options, snap_distance);
+  BIND(o, r.options, corner_radius);
+  BIND(o, r.options, min_radius);
+  BIND(o, r.options, uturn_radius);
+  BIND(o, r.options, spacing);
   BIND(o, r.options, respect_oneway);
   o.Finish();
   if (kinds > 1) s.Error(YAML::Node(), "", "give one of auto, waypoints, path");
@@ -262,10 +322,19 @@ void ReadRoute(Section s, RouteSpec& r) {
 }
 
 void ReadLidar(Section s, LidarConfig& c) {
-  BIND(s, c, calibration); BIND(s, c, rotation_hz); BIND(s, c, min_range); BIND(s, c, max_range);
-  BIND(s, c, range_noise); BIND(s, c, detection_s50); BIND(s, c, detection_softness);
-  BIND(s, c, max_incidence_deg); BIND(s, c, intensity_noise); BIND(s, c, intensity_gain);
-  BIND(s, c, mount); BIND(s, c, mount_yaw); BIND(s, c, seed);
+  BIND(s, c, calibration);
+  BIND(s, c, rotation_hz);
+  BIND(s, c, min_range);
+  BIND(s, c, max_range);
+  BIND(s, c, range_noise);
+  BIND(s, c, detection_s50);
+  BIND(s, c, detection_softness);
+  BIND(s, c, max_incidence_deg);
+  BIND(s, c, intensity_noise);
+  BIND(s, c, intensity_gain);
+  BIND(s, c, mount);
+  BIND(s, c, mount_yaw);
+  BIND(s, c, seed);
   s.Finish();
 }
 
@@ -348,22 +417,31 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
 
   Section robot = top.Child("robot");
   Section limits = robot.Child("limits");
-  BIND(limits, sc.limits, max_speed); BIND(limits, sc.limits, max_acceleration);
-  BIND(limits, sc.limits, max_deceleration); BIND(limits, sc.limits, max_curvature);
+  BIND(limits, sc.limits, max_speed);
+  BIND(limits, sc.limits, max_acceleration);
+  BIND(limits, sc.limits, max_deceleration);
+  BIND(limits, sc.limits, max_curvature);
   BIND(limits, sc.limits, max_curvature_rate);
   limits.Finish();
   Section follower = robot.Child("follower");
-  BIND(follower, sc.follower, cruise_speed); BIND(follower, sc.follower, lookahead);
-  BIND(follower, sc.follower, max_lateral_accel); BIND(follower, sc.follower, goal_tolerance);
+  BIND(follower, sc.follower, cruise_speed);
+  BIND(follower, sc.follower, lookahead);
+  BIND(follower, sc.follower, max_lateral_accel);
+  BIND(follower, sc.follower, goal_tolerance);
   follower.Finish();
   robot.Get("physics_step", sc.physics_step);
   robot.Finish();
 
   Section crowd = top.Child("crowd", &sc.crowd_enabled);
-  BIND(crowd, sc.crowd, seed); BIND(crowd, sc.crowd, pedestrians); BIND(crowd, sc.crowd, near_route);
-  BIND(crowd, sc.crowd, group_share); BIND(crowd, sc.crowd, standing_share);
-  BIND(crowd, sc.crowd, next_to_object_share); BIND(crowd, sc.crowd, crossing_share);
-  BIND(crowd, sc.crowd, moving_cars); BIND(crowd, sc.crowd, time_step);
+  BIND(crowd, sc.crowd, seed);
+  BIND(crowd, sc.crowd, pedestrians);
+  BIND(crowd, sc.crowd, near_route);
+  BIND(crowd, sc.crowd, group_share);
+  BIND(crowd, sc.crowd, standing_share);
+  BIND(crowd, sc.crowd, next_to_object_share);
+  BIND(crowd, sc.crowd, crossing_share);
+  BIND(crowd, sc.crowd, moving_cars);
+  BIND(crowd, sc.crowd, time_step);
   crowd.Get("refresh", sc.dynamic_refresh);
   crowd.Get("range", sc.dynamic_range);
   crowd.Finish();
@@ -371,26 +449,40 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   ReadLidar(top.Child("lidar"), sc.lidar);
 
   Section wheels = top.Child("wheels");
-  BIND(wheels, sc.wheels, ticks_per_revolution); BIND(wheels, sc.wheels, wheel_radius);
-  BIND(wheels, sc.wheels, track_width); BIND(wheels, sc.wheels, scale_error_left);
-  BIND(wheels, sc.wheels, scale_error_right); BIND(wheels, sc.wheels, slip_sigma);
-  BIND(wheels, sc.wheels, counter_bits); BIND(wheels, sc.wheels, seed);
+  BIND(wheels, sc.wheels, ticks_per_revolution);
+  BIND(wheels, sc.wheels, wheel_radius);
+  BIND(wheels, sc.wheels, track_width);
+  BIND(wheels, sc.wheels, scale_error_left);
+  BIND(wheels, sc.wheels, scale_error_right);
+  BIND(wheels, sc.wheels, slip_sigma);
+  BIND(wheels, sc.wheels, counter_bits);
+  BIND(wheels, sc.wheels, seed);
   wheels.Get("rate_hz", sc.wheel_rate_hz);
   wheels.Finish();
 
   Section gyro = top.Child("gyro");
-  BIND(gyro, sc.gyro, bias); BIND(gyro, sc.gyro, bias_walk_sigma); BIND(gyro, sc.gyro, noise_sigma);
-  BIND(gyro, sc.gyro, scale_error); BIND(gyro, sc.gyro, seed);
+  BIND(gyro, sc.gyro, bias);
+  BIND(gyro, sc.gyro, bias_walk_sigma);
+  BIND(gyro, sc.gyro, noise_sigma);
+  BIND(gyro, sc.gyro, scale_error);
+  BIND(gyro, sc.gyro, seed);
   gyro.Get("rate_hz", sc.gyro_rate_hz);
   gyro.Finish();
 
   Section gnss = top.Child("gnss");
-  BIND(gnss, sc.gnss, talker); BIND(gnss, sc.gnss, rate_hz); BIND(gnss, sc.gnss, horizontal_sigma);
-  BIND(gnss, sc.gnss, vertical_sigma); BIND(gnss, sc.gnss, correlated_share);
-  BIND(gnss, sc.gnss, correlation_time); BIND(gnss, sc.gnss, speed_sigma);
-  BIND(gnss, sc.gnss, satellites_open_sky); BIND(gnss, sc.gnss, hdop_open_sky);
-  BIND(gnss, sc.gnss, multipath_sigma); BIND(gnss, sc.gnss, multipath_time);
-  BIND(gnss, sc.gnss, no_fix_blocked); BIND(gnss, sc.gnss, geoid_separation);
+  BIND(gnss, sc.gnss, talker);
+  BIND(gnss, sc.gnss, rate_hz);
+  BIND(gnss, sc.gnss, horizontal_sigma);
+  BIND(gnss, sc.gnss, vertical_sigma);
+  BIND(gnss, sc.gnss, correlated_share);
+  BIND(gnss, sc.gnss, correlation_time);
+  BIND(gnss, sc.gnss, speed_sigma);
+  BIND(gnss, sc.gnss, satellites_open_sky);
+  BIND(gnss, sc.gnss, hdop_open_sky);
+  BIND(gnss, sc.gnss, multipath_sigma);
+  BIND(gnss, sc.gnss, multipath_time);
+  BIND(gnss, sc.gnss, no_fix_blocked);
+  BIND(gnss, sc.gnss, geoid_separation);
   BIND(gnss, sc.gnss, seed);
   gnss.Get("antenna_height", sc.gnss_antenna_height);
   gnss.Get("ground_altitude", sc.ground_altitude);

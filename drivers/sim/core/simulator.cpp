@@ -30,9 +30,8 @@ RobotState Interpolate(const RobotState& a, const RobotState& b, double t) {
 }
 
 WorldDescription MakeWorld(const WorldSpec& spec) {
-  WorldDescription world = spec.source == WorldSpec::Source::kProcedural
-                               ? GenerateCity(spec.city)
-                               : LoadOsmWorld(spec.osm);
+  WorldDescription world = spec.source == WorldSpec::Source::kProcedural ? GenerateCity(spec.city)
+                                                                         : LoadOsmWorld(spec.osm);
   if (spec.props) PlaceProps(world, spec.prop_config);
   return world;
 }
@@ -72,11 +71,11 @@ std::string Validate(const Scenario& s) {
   if (!(s.dynamic_refresh > 0.0 && s.dynamic_refresh <= 0.1))
     e << "crowd.refresh: " << s.dynamic_refresh << " must be in (0, 0.1] s\n";
   if (!(s.dynamic_range > 0.0)) e << "crowd.range: must be > 0\n";
-  for (auto [key, rate] : {std::pair{"wheels.rate_hz", s.wheel_rate_hz},
-                           std::pair{"gyro.rate_hz", s.gyro_rate_hz},
-                           std::pair{"gnss.rate_hz", s.gnss.rate_hz},
-                           std::pair{"ground_truth.pose_rate_hz", s.truth_rate_hz},
-                           std::pair{"ground_truth.actors_rate_hz", s.actors_rate_hz}})
+  for (auto [key, rate] :
+       {std::pair{"wheels.rate_hz", s.wheel_rate_hz}, std::pair{"gyro.rate_hz", s.gyro_rate_hz},
+        std::pair{"gnss.rate_hz", s.gnss.rate_hz},
+        std::pair{"ground_truth.pose_rate_hz", s.truth_rate_hz},
+        std::pair{"ground_truth.actors_rate_hz", s.actors_rate_hz}})
     if (!(rate > 0.0 && rate <= 1000.0)) e << key << ": " << rate << " must be in (0, 1000] Hz\n";
   if (s.route.kind != RouteSpec::Kind::kAuto && s.route.points.size() < 2)
     e << "route: needs at least 2 points\n";
@@ -150,8 +149,9 @@ struct Simulator::Impl {
   void EnsurePhysics(double t) {
     while (Latest().t < t) StepPhysics();
     // Keep what the next packet (≥ lidar.next_time()) and the slower streams may ask for.
-    const double keep = std::min({lidar->next_time(), next_wheel, next_gyro, next_gnss,
-                                  next_truth, next_actors}) - 0.05;
+    const double keep =
+        std::min({lidar->next_time(), next_wheel, next_gyro, next_gnss, next_truth, next_actors}) -
+        0.05;
     while (history.size() > 2 && history[1].t < keep) history.pop_front();
   }
 
@@ -200,8 +200,8 @@ Simulator::Simulator(Scenario scenario) : impl_(std::make_unique<Impl>()) {
     throw std::runtime_error(where + ": " + e.what());
   }
   if (m.route.size() < 2) throw std::runtime_error(where + ": route: fewer than 2 points");
-  m.frame = std::make_unique<LocalFrame>(m.world.georeference.latitude,
-                                         m.world.georeference.longitude);
+  m.frame =
+      std::make_unique<LocalFrame>(m.world.georeference.latitude, m.world.georeference.longitude);
   m.mesh = BuildWorldMesh(m.world, m.sc.world.mesh);
   m.caster = std::make_unique<RayCaster>(m.mesh);
   m.stats.triangles = m.mesh.size();
@@ -224,8 +224,7 @@ Simulator::Simulator(Scenario scenario) : impl_(std::make_unique<Impl>()) {
   m.wheels = std::make_unique<WheelEncoderSim>(m.sc.wheels);
   m.gyro = std::make_unique<GyroSim>(m.sc.gyro);
   m.gnss = std::make_unique<GnssSim>(m.sc.gnss);
-  m.end_time = m.sc.duration > 0.0 ? std::min(m.sc.duration, m.sc.max_duration)
-                                   : m.sc.max_duration;
+  m.end_time = m.sc.duration > 0.0 ? std::min(m.sc.duration, m.sc.max_duration) : m.sc.max_duration;
   m.stats.setup_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }
@@ -253,8 +252,8 @@ bool Simulator::RunUntil(double t_target, SimSink& sink) {
   constexpr double kPacketSpan = 542.592e-6;  // first to last firing of a packet
   while (!m.ended) {
     const double lidar_stamp = m.lidar->next_time() + kPacketSpan;
-    const double t = std::min({lidar_stamp, m.next_wheel, m.next_gyro, m.next_gnss, m.next_truth,
-                               m.next_actors});
+    const double t = std::min(
+        {lidar_stamp, m.next_wheel, m.next_gyro, m.next_gnss, m.next_truth, m.next_actors});
     if (t > m.end_time) {
       m.ended = true;
       m.now = m.end_time;
@@ -273,7 +272,8 @@ bool Simulator::RunUntil(double t_target, SimSink& sink) {
         m.RefreshDynamic(first);
         while (m.next_refresh <= first) m.next_refresh += m.sc.dynamic_refresh;
       }
-      m.lidar->Next(*m.caster, [&m](double tf) { return m.SensorPose(tf); }, &m.packet);
+      m.lidar->Next(
+          *m.caster, [&m](double tf) { return m.SensorPose(tf); }, &m.packet);
       ++m.stats.packets;
       m.stats.returns += static_cast<uint64_t>(m.packet.returns);
       sink.OnLidar(m.packet, stamp);
@@ -292,7 +292,8 @@ bool Simulator::RunUntil(double t_target, SimSink& sink) {
     } else if (t == m.next_gnss) {
       const RobotState s = m.StateAt(t);
       const Eigen::Vector2d ll = m.frame->Inverse({s.x, s.y});
-      const double course = std::fmod(std::fmod(90.0 - s.theta * 180.0 / M_PI, 360.0) + 360.0, 360.0);
+      const double course =
+          std::fmod(std::fmod(90.0 - s.theta * 180.0 / M_PI, 360.0) + 360.0, 360.0);
       const double blocked = SkyBlocked(m.world, {s.x, s.y}, m.sc.gnss_antenna_height, m.sc.sky);
       const std::vector<std::string> lines =
           m.gnss->Sample(ll.x(), ll.y(), m.sc.ground_altitude + m.sc.gnss_antenna_height,

@@ -6,6 +6,7 @@
 // node. Time t [s] counts from the scenario's start; stamps are UTC nanoseconds
 // (start_time_ns + t).
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -14,11 +15,10 @@
 #include <string_view>
 #include <vector>
 
-#include <Eigen/Geometry>
-
 #include "sim/core/lidar.hpp"
 #include "sim/crowd/crowd.hpp"
 #include "sim/mesh/mesh_builder.hpp"
+#include "sim/osm/geo.hpp"
 #include "sim/osm/osm_world.hpp"
 #include "sim/robot/robot.hpp"
 #include "sim/robot/sensors.hpp"
@@ -54,9 +54,9 @@ struct RouteSpec {
 struct Scenario {
   std::string name = "scenario";
   std::string description;
-  std::string file;  // where it was read from, for messages
-  int64_t start_time_ns = 0;  // UTC of t = 0
-  double duration = 0.0;      // [s]; 0 = until the robot stops at the route's end
+  std::string file;              // where it was read from, for messages
+  int64_t start_time_ns = 0;     // UTC of t = 0
+  double duration = 0.0;         // [s]; 0 = until the robot stops at the route's end
   double max_duration = 3600.0;  // [s] hard limit
   WorldSpec world;
   RouteSpec route;
@@ -66,7 +66,7 @@ struct Scenario {
   CrowdConfig crowd;
   bool crowd_enabled = true;
   double dynamic_refresh = 0.005;  // [s] between updates of the moving geometry
-  double dynamic_range = 120.0;    // [m] actors farther from the sensor are not cast
+  double dynamic_range = 80.0;     // [m] actors farther from the sensor are not cast
   LidarConfig lidar;
   WheelEncoderConfig wheels;
   double wheel_rate_hz = 50.0;
@@ -80,8 +80,8 @@ struct Scenario {
   // would: they must match the graph's decoder for the clouds to pair point for point.
   velodyne::DecoderConfig truth_decoder;
   velodyne::AssemblerConfig truth_assembler;
-  double truth_rate_hz = 100.0;   // robot poses
-  double actors_rate_hz = 10.0;   // pedestrians' and cars' states
+  double truth_rate_hz = 100.0;  // robot poses
+  double actors_rate_hz = 10.0;  // pedestrians' and cars' states
 };
 
 // "" or one message per violated constraint, naming the key.
@@ -105,8 +105,8 @@ struct SimStats {
   uint64_t packets = 0;
   uint64_t returns = 0;
   uint64_t wheel_samples = 0, gyro_samples = 0, gnss_fixes = 0;
-  double distance = 0.0;  // [m] driven
-  size_t triangles = 0;   // static mesh
+  double distance = 0.0;       // [m] driven
+  size_t triangles = 0;        // static mesh
   double setup_seconds = 0.0;  // wall time to build the world
 };
 

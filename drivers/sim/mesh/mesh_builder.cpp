@@ -319,6 +319,15 @@ class GroundBuilder {
     }
   }
 
+  // Whether p lies on a side of the segment that has a sidewalk (left of a -> b: the
+  // centerline's left).
+  static bool HasSidewalkOn(const Road& r, const Segment& s, const Vec2& p) {
+    if (r.sidewalk_left && r.sidewalk_right) return true;
+    const Vec2 d = s.b - s.a, q = p - s.a;
+    const bool left = d.x() * q.y() - d.y() * q.x() > 0.0;
+    return left ? r.sidewalk_left : r.sidewalk_right;
+  }
+
   static double RoadReach(const Road& r) {
     const double half = std::max(0.0, r.carriageway_width()) / 2;
     return half + std::max(0.0, r.sidewalk_width);
@@ -414,7 +423,7 @@ class GroundBuilder {
           if (t.pedestrian[k] < 0) t.pedestrian[k] = r;
         } else if (d <= half) {
           if (t.road[k] < 0) t.road[k] = r;  // the first road in the list owns the cell
-        } else if (kerb > t.kerb[k]) {
+        } else if (kerb > t.kerb[k] && HasSidewalkOn(road, s, p)) {
           t.kerb[k] = kerb;  // overlapping sidewalk bands take the highest kerb
           t.sidewalk_road[k] = r;
         }

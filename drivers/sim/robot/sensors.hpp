@@ -8,10 +8,10 @@
 //   GnssSim          "$GNGGA,...*hh\r\n" "$GNRMC,...*hh\r\n"   NMEA 0183, drivers/nmea
 //
 // (docs/formats.md, "Line protocols"). Each returned line ends with "\r\n", as a board
-// or receiver sends it. Every error model is seeded (Rng, sim/world/random.hpp: the same numbers for
-// the same seed on every platform); the models and their parameters are documented at
-// their Config structs. SkyBlocked measures the share of the sky that buildings hide
-// from the GNSS antenna, the input of GnssSim's urban-canyon model.
+// or receiver sends it. Every error model is seeded (Rng, sim/world/random.hpp: the same numbers
+// for the same seed on every platform); the models and their parameters are documented at their
+// Config structs. SkyBlocked measures the share of the sky that buildings hide from the GNSS
+// antenna, the input of GnssSim's urban-canyon model.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -58,7 +58,7 @@ struct Road {
   double sidewalk_width = 2.0;              // [m] each side that has one; 0 = none
   bool sidewalk_left = true;                // left of the centerline's direction
   bool sidewalk_right = true;
-  double kerb_height = 0.12;                // [m] sidewalk top above the road, 0.10–0.15
+  double kerb_height = 0.12;  // [m] sidewalk top above the road, 0.10–0.15
   bool oneway = false;
 
   double carriageway_width() const { return lanes * lane_width; }
