@@ -15,7 +15,7 @@ duration: 0          # until the robot stops at the end of the route
 world:
   procedural: {seed: 7, blocks_x: 5, blocks_y: 4}
   props: {seed: 3}
-  mesh: {ground_cell: 0.2}
+  mesh: {ground_cell: 0.2, ground_elevation: 0.12}   # block interiors at sidewalk level
 
 route:
   auto: {length: 1500}

@@ -10,7 +10,7 @@ duration: 20
 world:
   procedural: {seed: 5, blocks_x: 3, blocks_y: 3, edge_depth: 0}
   props: {seed: 5}
-  mesh: {ground_cell: 0.2}
+  mesh: {ground_cell: 0.2, ground_elevation: 0.12}   # block interiors at sidewalk level
 
 route:
   auto: {length: 600}

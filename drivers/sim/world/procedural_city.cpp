@@ -58,6 +58,8 @@ class CityBuilder {
   void AddBuilding(const Rect& lot);
   void AddCourtyardBlock(const Rect& r);
   void AddPark(const Rect& r);
+  // Parks and squares lie at the level of the sidewalks around them (the mean kerb).
+  double BlockLevel() const { return 0.5 * (c_.kerb_min + c_.kerb_max); }
   void AddSquare(const Rect& r);
   void SetBounds();
   double DrawHeight(bool tower);
@@ -429,10 +431,12 @@ void CityBuilder::AddPark(const Rect& r) {
     Area a;
     a.polygon.outer = RectRing(l);
     a.surface = Surface::kGrass;
+    a.elevation = BlockLevel();
     w_.areas.push_back(std::move(a));
   }
   Area path;
   path.surface = Surface::kGravel;
+  path.elevation = BlockLevel();
   path.polygon.outer = {{a0, r.y0}, {a1, r.y0}, {a1, b0}, {r.x1, b0}, {r.x1, b1}, {a1, b1},
                         {a1, r.y1}, {a0, r.y1}, {a0, b1}, {r.x0, b1}, {r.x0, b0}, {a0, b0}};
   w_.areas.push_back(std::move(path));
@@ -442,6 +446,7 @@ void CityBuilder::AddSquare(const Rect& r) {
   Area a;
   a.polygon.outer = RectRing(r);
   a.surface = Surface::kPaving;
+  a.elevation = BlockLevel();
   w_.areas.push_back(std::move(a));
 }
 
