@@ -271,6 +271,7 @@ void ReadProps(Section s, PropConfig& c) {
 void ReadMesh(Section s, MeshConfig& c) {
   BIND(s, c, ground_cell);
   BIND(s, c, tile_cells);
+  BIND(s, c, ground_elevation);
   BIND(s, c, max_ground_cells);
   BIND(s, c, stripe_width);
   BIND(s, c, stripe_gap);
