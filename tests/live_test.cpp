@@ -27,6 +27,7 @@
 #include "net/pcap_file.hpp"
 #include "net/udp_socket.hpp"
 #include "nmea/sentence.hpp"
+#include "support/process.hpp"
 
 namespace navgraph {
 namespace {
@@ -57,37 +58,9 @@ std::string Slurp(const fs::path& p) {
 }
 
 // A port the kernel has free now (bound to 0, read back, released).
-uint16_t FreePort(int type) {
-  const int fd = socket(AF_INET, type, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t len = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen(log.c_str(), "w", stderr);
-    freopen("/dev/null", "w", stdout);
-    std::vector<char*> argv{const_cast<char*>(NAVGRAPH_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(NAVGRAPH_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing_support::FreePort;
+using testing_support::Spawn;
+using testing_support::Wait;
 
 std::string Nmea(const std::string& body) {
   char sum[8];

@@ -885,15 +885,26 @@ RunReport Runtime::Impl::Run() {
     }
     for (auto& t : sources) t.join();
     Drain();
-    // Frames a live source still holds go in as room frees.
+    // Frames a live source still holds go in as room frees. Room may never free: a join
+    // downstream can hold its queue full until the end-of-input flush below (a deskew
+    // waiting for odometry that stopped with the run). What cannot go in when the graph
+    // is idle is dropped, as a live source drops what the graph has no room for.
     for (NodeRt* n : topo_order_) {
       for (;;) {
+        size_t before = 0;
         {
           std::lock_guard lock(n->live_mu);
-          if (n->live_pending.empty()) break;
+          before = n->live_pending.size();
+          if (before == 0) break;
         }
         AdmitLive(*n);
         Drain();
+        std::lock_guard lock(n->live_mu);
+        if (n->live_pending.size() == before) {
+          n->drops.fetch_add(before, std::memory_order_relaxed);
+          n->live_pending.clear();
+          break;
+        }
       }
     }
     // End of input, in topological order: a join decides what it still can, then the

@@ -1,0 +1,137 @@
+// `navgraph sim --live` over loopback: the HDL-32E packets come at the sensor's rate and
+// decode, the wheel/gyro lines parse, the GNSS server serves NMEA; and the same graph
+// runs on the live simulator and on the log it writes.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "net/udp_socket.hpp"
+#include "odometry/protocol.hpp"
+#include "support/process.hpp"
+#include "velodyne/hdl32e.hpp"
+
+namespace navgraph::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_support::FreePort;
+using testing_support::Spawn;
+using testing_support::Wait;
+using Clock = std::chrono::steady_clock;
+
+constexpr char kSmall[] = NAVGRAPH_SOURCE_DIR "/graphs/scenarios/small.yaml";
+constexpr char kGraph[] = NAVGRAPH_SOURCE_DIR "/graphs/sim_ground_removal.yaml";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Url(uint16_t port) { return "udp://127.0.0.1:" + std::to_string(port); }
+
+size_t Files(const fs::path& dir) {
+  if (!fs::is_directory(dir)) return 0;
+  return static_cast<size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+TEST(SimLive, PacketsComeAtTheSensorRateAndDecode) {
+  const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_live";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM);
+  net::UdpReceiverConfig rc;
+  rc.bind = {"127.0.0.1", lidar};
+  net::UdpReceiver packets(rc);
+  rc.bind = {"127.0.0.1", wheels};
+  net::UdpReceiver lines(rc);
+  const pid_t pid =
+      Spawn({"sim", kSmall, "--live", "--duration", "3", "--lidar-url", Url(lidar), "--wheel-url",
+             Url(wheels), "--gyro-url", Url(FreePort(SOCK_DGRAM)), "--gnss-listen", ""},
+            dir / "sim.log");
+  velodyne::PacketDecoder decoder;
+  std::vector<msgs::Point> points;
+  size_t count = 0, odometry = 0;
+  Clock::time_point first, last;
+  net::ReceivedDatagram d;
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < give_up) {
+    if (packets.Receive(std::chrono::milliseconds(500), &d)) {
+      const auto now = Clock::now();
+      if (count++ == 0) first = now;
+      last = now;
+      velodyne::DecodedPacket info;
+      ASSERT_EQ(decoder.Decode(d.payload, &points, &info),
+                velodyne::DecodedPacket::Status::kDecoded);
+    } else if (count > 0) {
+      break;  // the simulation ended
+    }
+    while (lines.Receive(std::chrono::milliseconds(0), &d)) {
+      std::string text(d.payload.begin(), d.payload.end());
+      while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+      EXPECT_TRUE(odometry::ParseRecord(text, true).record.has_value()) << text;
+      ++odometry;
+    }
+  }
+  EXPECT_EQ(Wait(pid), 0) << Slurp(dir / "sim.log");
+  // 3 s of the sensor: 1808.4 packets/s, paced on the wall clock (never faster; a busy
+  // machine may run late, the sim catches up without dropping).
+  EXPECT_NEAR(static_cast<double>(count), 3 * 1808.4, 3.0);
+  const double seconds = std::chrono::duration<double>(last - first).count();
+  EXPECT_GT(seconds, 2.9);
+  EXPECT_LT(seconds, 6.0);
+  EXPECT_GT(points.size(), count * 200);
+  EXPECT_GE(odometry, 140u);  // 50 Hz
+}
+
+TEST(SimLive, TheSameGraphRunsOnTheLiveSimulatorAndOnItsLog) {
+  const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_live_graph";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM),
+                 gyro = FreePort(SOCK_DGRAM);
+  // The graph first, listening; then the simulator, live.
+  const pid_t graph = Spawn(
+      {"run", kGraph, "--out", (dir / "live").string(), "--set", "lidar_url=" + Url(lidar), "--set",
+       "odom_url=" + Url(wheels), "--set", "gyro_url=" + Url(gyro), "--set", "every=1", "-q"},
+      dir / "graph.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const pid_t sim =
+      Spawn({"sim", kSmall, "--live", "--duration", "2", "--lidar-url", Url(lidar), "--wheel-url",
+             Url(wheels), "--gyro-url", Url(gyro), "--gnss-listen", ""},
+            dir / "sim.log");
+  EXPECT_EQ(Wait(sim), 0) << Slurp(dir / "sim.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(graph, SIGINT);
+  EXPECT_EQ(Wait(graph), 130) << Slurp(dir / "graph.log");
+  // ~20 revolutions, the first partial: obstacles and ground of each.
+  EXPECT_GE(Files(dir / "live" / "obstacles"), 15u) << Slurp(dir / "graph.log");
+  EXPECT_GE(Files(dir / "live" / "ground"), 15u);
+
+  // The same graph file on the log of the same scenario.
+  ASSERT_EQ(Wait(Spawn({"sim", kSmall, "--out", (dir / "log").string(), "--duration", "2",
+                        "--no-pcap", "-q"},
+                       dir / "sim2.log")),
+            0)
+      << Slurp(dir / "sim2.log");
+  ASSERT_EQ(Wait(Spawn({"run", kGraph, "--replay", (dir / "log" / "sensors.mcap").string(),
+                        "--fast", "--out", (dir / "replay").string(), "--set", "every=1", "-q"},
+                       dir / "replay.log")),
+            0)
+      << Slurp(dir / "replay.log");
+  // Every revolution of the log: as many as the simulator labelled (its ground truth goes
+  // through a decoder configured as the graph's).
+  const auto summary = nlohmann::json::parse(Slurp(dir / "log" / "summary.json"));
+  EXPECT_EQ(Files(dir / "replay" / "obstacles"), summary["counts"]["revolutions"].get<size_t>())
+      << Slurp(dir / "replay.log");
+}
+
+}  // namespace
+}  // namespace navgraph::sim
