@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# The main job on the embedded default: installs what is needed, builds, and runs the
-# ground-removal graph (paper Sec. 4.1) on the KITTI scans in ../shared/data with
-# profiling on. Outputs: out/ground_removal/{obstacles/*.pcd, ground.pcd, profile/}.
+# The main job on the embedded default (README): installs what is needed, builds, then
+#  1. simulates the default scenario (graphs/scenarios/default.yaml: a procedural city, a
+#     1.5 km route with a loop, 40 pedestrians; needs no file outside the repository) into
+#     out/default/sim: the sensors as a robot's MCAP log (HDL-32E packets, wheel odometry,
+#     gyro, GNSS) with the ground truth (poses, per-point labels, pedestrians' tracks, the
+#     world), and world.png — the city, the route, the robot's path and the tracks;
+#  2. runs graphs/sim_ground_removal.yaml on that log (decoding, deskewing, the paper's
+#     min-max ground removal, Sec. 4.1) with profiling: out/default/{obstacles,ground}/
+#     (every 20th revolution) and out/default/profile/.
+# Pass --pcap to also write out/default/sim/lidar.pcap (≈2.4 GB for the whole route).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+pcap=--no-pcap
+[ "${1:-}" = "--pcap" ] && pcap=
 bash scripts/setup.sh
 NAVGRAPH_BUILD_TARGETS=navgraph bash scripts/build.sh  # the CLI only; tests build with test.sh
-out=out/ground_removal
-build/navgraph run graphs/ground_removal.yaml --out "$out" --profile
+out=out/default
+rm -rf "$out"
+build/navgraph sim graphs/scenarios/default.yaml --out "$out/sim" $pcap
+build/navgraph run graphs/sim_ground_removal.yaml --replay "$out/sim/sensors.mcap" --fast \
+  --out "$out" --profile
 echo
 echo "outputs in $out:"
-ls "$out" "$out/obstacles" "$out/profile"
+ls "$out" "$out/sim" "$out/sim/ground_truth" "$out/profile"
+echo "$(ls "$out/obstacles" | wc -l) obstacle clouds in $out/obstacles; the picture: $out/sim/world.png"

@@ -303,5 +303,19 @@ TEST(SimRayCaster, MovingPartsAreHitWithTheirLabelAndNormal) {
   EXPECT_EQ(caster.dynamic_parts(), 0u);
 }
 
+TEST(SimLidar, TheBuiltInTableIsTheSharedHdl32eCalibration) {
+  // The simulator fires the built-in table; the data's 32db.yaml is the same sensor.
+  const velodyne::Calibration built_in = velodyne::Hdl32eCalibration();
+  const velodyne::Calibration file =
+      velodyne::LoadCalibration(NAVGRAPH_DATA_DIR "/hdl32e/32db.yaml");
+  for (int j = 0; j < 32; ++j) {
+    EXPECT_NEAR(built_in.lasers[j].vertical_deg, file.lasers[j].vertical_deg, 0.005) << j;
+    EXPECT_EQ(built_in.ring[j], file.ring[j]);
+  }
+  LidarConfig config;
+  config.calibration = NAVGRAPH_DATA_DIR "/hdl32e/32db.yaml";
+  EXPECT_NEAR(Hdl32eSim(config, 0).calibration().lasers[1].vertical_deg, -9.33, 0.005);
+}
+
 }  // namespace
 }  // namespace navgraph::sim

@@ -174,7 +174,8 @@ struct Simulator::Impl {
 
   void RefreshDynamic(double t) {
     if (!crowd) return;
-    crowd->AdvanceTo(t);
+    // An actors event may have moved the crowd a little past this packet's first firing.
+    crowd->AdvanceTo(std::max(t, crowd->time()));
     parts.clear();
     crowd->Parts(parts);
     const Eigen::Vector3f sensor = SensorPose(t).translation().cast<float>();
