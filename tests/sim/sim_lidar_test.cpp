@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "net/pcap_file.hpp"
 #include "sim/core/ground_truth.hpp"
 #include "sim/core/lidar.hpp"
 #include "sim/core/raycast.hpp"
@@ -315,6 +316,56 @@ TEST(SimLidar, TheBuiltInTableIsTheSharedHdl32eCalibration) {
   LidarConfig config;
   config.calibration = NAVGRAPH_DATA_DIR "/hdl32e/32db.yaml";
   EXPECT_NEAR(Hdl32eSim(config, 0).calibration().lasers[1].vertical_deg, -9.33, 0.005);
+}
+
+TEST(SimLidar, PacketsHaveTheRealCapturesLayout) {
+  // The real HDL-32E capture next to a simulated packet: same size, block flags at the
+  // same offsets, the same factory bytes, azimuths advancing by the same step per block
+  // at the same rotation rate; the real decoder takes both.
+  net::PcapReaderConfig rc;
+  rc.destination_port = 2368;
+  const auto real =
+      net::ReadUdpDatagrams(NAVGRAPH_DATA_DIR "/hdl32e/sample_velodyne_hdl32.pcap", rc);
+  ASSERT_GE(real.size(), 2u);
+  const auto& r = real[1].payload;
+  ASSERT_EQ(r.size(), velodyne::kPacketBytes);
+  // The capture's rotation rate, from the azimuth step between its first two packets.
+  const auto azimuth = [](const auto& p, int block) {
+    return p[block * 100 + 2] | p[block * 100 + 3] << 8;
+  };
+  const int step = (azimuth(real[1].payload, 0) - azimuth(real[0].payload, 0) + 36000) % 36000;
+  const double hz = step / 100.0 / 360.0 / (12 * 46.08e-6);
+  ASSERT_GT(hz, 5.0);
+  ASSERT_LT(hz, 20.0);
+  RayCaster caster(GroundAndWall(20.0));
+  LidarConfig config = Noiseless();
+  config.rotation_hz = hz;
+  Hdl32eSim lidar(config, 0);
+  LidarPacket a, b;
+  lidar.Next(
+      caster, [](double t) { return Fixed(t, 1.5); }, &a);
+  lidar.Next(
+      caster, [](double t) { return Fixed(t, 1.5); }, &b);
+  EXPECT_EQ(a.data.size(), r.size());
+  for (int block = 0; block < 12; ++block) {
+    EXPECT_EQ(a.data[block * 100], r[block * 100]);
+    EXPECT_EQ(a.data[block * 100 + 1], r[block * 100 + 1]);
+  }
+  EXPECT_EQ(a.data[1204], r[1204]);  // return mode
+  EXPECT_EQ(a.data[1205], r[1205]);  // product id
+  const int sim_step = (azimuth(b.data, 0) - azimuth(a.data, 0) + 36000) % 36000;
+  EXPECT_NEAR(sim_step, step, 2);
+  for (int block = 1; block < 12; ++block) {
+    const int dr = (azimuth(r, block) - azimuth(r, block - 1) + 36000) % 36000;
+    const int ds = (azimuth(a.data, block) - azimuth(a.data, block - 1) + 36000) % 36000;
+    EXPECT_NEAR(ds, dr, 2) << block;
+  }
+  velodyne::PacketDecoder decoder;
+  std::vector<msgs::Point> points;
+  velodyne::DecodedPacket info;
+  EXPECT_EQ(decoder.Decode(r, &points, &info), velodyne::DecodedPacket::Status::kDecoded);
+  EXPECT_EQ(decoder.Decode(a.data, &points, &info), velodyne::DecodedPacket::Status::kDecoded);
+  EXPECT_EQ(decoder.stats().bad_blocks, 0u);
 }
 
 }  // namespace
