@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-
 #include <array>
 #include <atomic>
 #include <csignal>
@@ -461,7 +460,8 @@ int main(int argc, char** argv) {
 
   navgraph::cli::SimArgs sim_args;
   auto* sim = app.add_subcommand(
-      "sim", "Simulate a scenario (world, robot, HDL-32E, odometry, gyro, GNSS) into a log, or live");
+      "sim",
+      "Simulate a scenario (world, robot, HDL-32E, odometry, gyro, GNSS) into a log, or live");
   sim->add_option("scenario", sim_args.scenario, "Scenario YAML file (graphs/scenarios/)")
       ->required();
   sim->add_option("--out", sim_args.out_dir, "Output directory (default: out/sim)");
@@ -475,9 +475,11 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   sim->add_flag("--no-pcap", sim_args.no_pcap, "Do not write lidar.pcap");
   sim->add_flag("--no-png", sim_args.no_png, "Do not draw world.png");
-  sim->add_option("--compression", sim_args.compression, "Log compression: zstd (default), lz4, none")
+  sim->add_option("--compression", sim_args.compression,
+                  "Log compression: zstd (default), lz4, none")
       ->check(CLI::IsMember({"none", "zstd", "lz4"}));
-  sim->add_option("--lidar-url", sim_args.lidar_url, "--live: HDL-32E packets to (udp://ADDR:PORT)");
+  sim->add_option("--lidar-url", sim_args.lidar_url,
+                  "--live: HDL-32E packets to (udp://ADDR:PORT)");
   sim->add_option("--wheel-url", sim_args.wheel_url, "--live: $ODOM lines to (udp://ADDR:PORT)");
   sim->add_option("--gyro-url", sim_args.gyro_url, "--live: $GYRO lines to (udp://ADDR:PORT)");
   sim->add_option("--gnss-listen", sim_args.gnss_listen,

@@ -480,9 +480,9 @@ TEST(Sensors, ConfigsValidateWithNamedFields) {
   EXPECT_NE(Validate(wheel).find("ticks_per_revolution = 0"), std::string::npos);
 }
 
-TEST(Random, UniformAndNormalAreSeededAndStandard) {
-  Random a(42);
-  Random b(42);
+TEST(Rng, UniformAndNormalAreSeededAndStandard) {
+  Rng a(42);
+  Rng b(42);
   double sum = 0;
   double sum2 = 0;
   const int n = 100000;
@@ -494,7 +494,7 @@ TEST(Random, UniformAndNormalAreSeededAndStandard) {
   }
   EXPECT_NEAR(sum / n, 0.0, 0.02);
   EXPECT_NEAR(sum2 / n, 1.0, 0.02);
-  Random u(1);
+  Rng u(1);
   for (int i = 0; i < 1000; ++i) {
     const double x = u.Uniform();
     EXPECT_GE(x, 0.0);

@@ -2,12 +2,14 @@
 // reads it, that the labels agree with the geometry, and that a seed gives the same
 // bytes every run.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
 
 #include "navgraph/log/codec.hpp"
 #include "navgraph/log/mcap.hpp"
@@ -30,7 +32,9 @@ Scenario Small() {
 }
 
 fs::path Simulate(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("navgraph_sim_" + name);
+  // Per process: ctest runs the tests of this file in parallel processes.
+  const fs::path dir =
+      fs::path(testing::TempDir()) / ("navgraph_sim_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   Simulator sim(Small());
   LogWriterOptions o;
