@@ -6,3 +6,4 @@ navgraph_add_test(sim_live_test sim_live_test.cpp
   LIBS navgraph::net navgraph::odometry navgraph::velodyne nlohmann_json::nlohmann_json)
 target_include_directories(sim_live_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(sim_live_test navgraph)
+navgraph_add_fuzzer(scenario_fuzz scenario_fuzz.cpp LIBS navgraph::sim_core)
