@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "navgraph/log/mcap.hpp"
 #include "net/udp_socket.hpp"
 #include "odometry/protocol.hpp"
 #include "support/process.hpp"
@@ -131,6 +132,34 @@ TEST(SimLive, TheSameGraphRunsOnTheLiveSimulatorAndOnItsLog) {
   const auto summary = nlohmann::json::parse(Slurp(dir / "log" / "summary.json"));
   EXPECT_EQ(Files(dir / "replay" / "obstacles"), summary["counts"]["revolutions"].get<size_t>())
       << Slurp(dir / "replay.log");
+}
+
+TEST(SimInProcess, DriversSimFeedsAGraphAndRecordsItsGroundTruth) {
+  const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_inprocess";
+  fs::remove_all(dir);
+  const std::string graph = NAVGRAPH_SOURCE_DIR "/graphs/sim_inprocess.yaml";
+  ASSERT_EQ(Wait(Spawn({"run", graph, "--out", (dir / "a").string(), "--set", "duration=2", "--set",
+                        "every=1", "-q"},
+                       dir.string() + "_a.log")),
+            0)
+      << Slurp(dir.string() + "_a.log");
+  // Every whole revolution (2 s: the first and the last are partial), each with its
+  // ground truth recorded beside it.
+  ASSERT_TRUE(fs::is_regular_file(dir / "a" / "sim.mcap"));
+  log::McapReader reader(dir / "a" / "sim.mcap");
+  uint64_t labels = 0;
+  reader.ReadMessages({}, [&](const log::MessageView& m) {
+    labels += m.channel->topic == "/sim/labels";
+    return true;
+  });
+  EXPECT_EQ(labels, 18u);
+  EXPECT_EQ(Files(dir / "a" / "obstacles"), labels);
+  // A replay source: the same run again gives the same log, byte for byte.
+  ASSERT_EQ(Wait(Spawn({"run", graph, "--out", (dir / "b").string(), "--set", "duration=2", "--set",
+                        "every=1", "-q"},
+                       dir.string() + "_b.log")),
+            0);
+  EXPECT_TRUE(Slurp(dir / "a" / "sim.mcap") == Slurp(dir / "b" / "sim.mcap"));
 }
 
 }  // namespace

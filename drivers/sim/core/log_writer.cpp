@@ -136,7 +136,9 @@ struct LogWriter::Impl {
   std::unique_ptr<MessageSink> messages;
   std::unique_ptr<net::PcapWriter> pcap;
   std::ofstream trajectory, lidar_trajectory, actors_csv;
-  std::map<uint32_t, std::vector<Eigen::Vector2d>> pedestrian_tracks, car_tracks;
+  // Per actor, its track as polylines (a car that jumps back to its road's start begins
+  // a new one).
+  std::map<uint32_t, std::vector<std::vector<Eigen::Vector2d>>> pedestrian_tracks, car_tracks;
   std::vector<Eigen::Vector2d> path;
   bool finished = false;
 
@@ -271,7 +273,9 @@ void LogWriter::OnActors(std::span<const ActorState> actors, int64_t stamp_ns) {
                   ActivityName(a.activity), a.group, a.position.x(), a.position.y(), a.base_z,
                   a.heading, a.velocity.x(), a.velocity.y(), a.height, a.width);
     m.actors_csv << buf;
-    auto& track = (person ? m.pedestrian_tracks : m.car_tracks)[a.instance];
+    auto& pieces = (person ? m.pedestrian_tracks : m.car_tracks)[a.instance];
+    if (pieces.empty() || (pieces.back().back() - a.position).norm() > 20.0) pieces.emplace_back();
+    auto& track = pieces.back();
     if (track.empty() || (track.back() - a.position).norm() > 0.5) track.push_back(a.position);
   }
 }
@@ -294,8 +298,10 @@ void LogWriter::Finish(double wall_seconds) {
     RenderOptions ro;
     ro.route = m.sim.route();
     ro.trajectory = m.path;
-    for (auto& [id, t] : m.pedestrian_tracks) ro.pedestrian_tracks.push_back(t);
-    for (auto& [id, t] : m.car_tracks) ro.car_tracks.push_back(t);
+    for (auto& [id, pieces] : m.pedestrian_tracks)
+      for (auto& t : pieces) ro.pedestrian_tracks.push_back(t);
+    for (auto& [id, pieces] : m.car_tracks)
+      for (auto& t : pieces) ro.car_tracks.push_back(t);
     ro.title = m.sim.scenario().name + ": " + std::to_string(world.buildings.size()) +
                " buildings, " + std::to_string(m.pedestrian_tracks.size()) + " pedestrians";
     RenderTopDown(world, ro, (dir / "world.png").string());

@@ -1,6 +1,7 @@
 #include "sim/core/raycast.hpp"
 
 #include <embree3/rtcore.h>
+#include <oneapi/tbb/task_arena.h>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -19,6 +20,13 @@ namespace {
   const RTCError e = rtcGetDeviceError(device);
   throw std::runtime_error(std::string("Embree: ") + what + " failed (error " +
                            std::to_string(static_cast<int>(e)) + ")");
+}
+
+// Commits a scene on one thread (a one-slot TBB arena: Embree's builder spawns its tasks
+// into the caller's arena), so that the BVH does not depend on the thread count.
+void Commit(RTCScene scene) {
+  static tbb::task_arena arena(1);
+  arena.execute([scene] { rtcCommitScene(scene); });
 }
 
 // A committed scene of one triangle mesh; the buffers are Embree's (shared layout).
@@ -54,7 +62,7 @@ RTCScene BuildTriangleScene(RTCDevice device, const WorldMesh& mesh, RTCBuildQua
     rtcAttachGeometry(scene, geometry);
     rtcReleaseGeometry(geometry);
   }
-  rtcCommitScene(scene);
+  Commit(scene);
   if (rtcGetDeviceError(device) != RTC_ERROR_NONE) ThrowEmbree(device, "the BVH build");
   return scene;
 }
@@ -124,9 +132,11 @@ struct RayCaster::Impl {
 };
 
 RayCaster::RayCaster(const WorldMesh& mesh) : impl_(std::make_unique<Impl>()) {
-  // One build thread: the BVH (and so the hit chosen between coincident triangles) is
-  // the same every run.
-  impl_->device = rtcNewDevice("threads=1");
+  // Not "threads=1": Embree caps the whole process's TBB parallelism with it, which
+  // starves the engine's flow graph when the simulator runs inside it (drivers.sim).
+  // The builds run in a one-thread arena instead (Commit), so the BVH — and the hit
+  // chosen between coincident triangles — is the same every run.
+  impl_->device = rtcNewDevice(nullptr);
   if (impl_->device == nullptr) throw std::runtime_error("Embree: rtcNewDevice failed");
   impl_->world = BuildTriangleScene(impl_->device, mesh, RTC_BUILD_QUALITY_HIGH);
   impl_->label = mesh.label;
@@ -138,7 +148,7 @@ RayCaster::RayCaster(const WorldMesh& mesh) : impl_(std::make_unique<Impl>()) {
   impl_->dynamic = rtcNewScene(impl_->device);
   rtcSetSceneFlags(impl_->dynamic, RTC_SCENE_FLAG_DYNAMIC);
   rtcSetSceneBuildQuality(impl_->dynamic, RTC_BUILD_QUALITY_LOW);
-  rtcCommitScene(impl_->dynamic);
+  Commit(impl_->dynamic);
 }
 
 RayCaster::~RayCaster() = default;
@@ -174,7 +184,7 @@ void RayCaster::SetDynamic(std::span<const BodyPart> parts) {
   }
   for (size_t i = n; i < m.active; ++i) rtcDisableGeometry(m.pool[i]);
   m.active = n;
-  rtcCommitScene(m.dynamic);
+  Commit(m.dynamic);
 }
 
 Hit RayCaster::Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
