@@ -12,12 +12,6 @@ void PutLe16(uint8_t* p, uint16_t v) {
 
 }  // namespace
 
-uint16_t DistanceCounts(double range_m) {
-  if (!std::isfinite(range_m) || range_m <= 0.0) return 0;
-  const double counts = std::round(range_m / 0.002);
-  return counts >= 65535.5 ? 0 : static_cast<uint16_t>(counts);
-}
-
 void EncodePacket(std::span<const FiringBlock, kBlocksPerPacket> blocks, uint32_t timestamp_us,
                   ReturnMode mode, std::span<uint8_t, kPacketBytes> out) {
   uint8_t* p = out.data();

@@ -7,6 +7,7 @@
 // packet's last firing and the factory bytes (return mode, 0x21).
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -23,8 +24,14 @@ struct FiringBlock {
 };
 
 // A range in metres as the sensor reports it: 2 mm counts, rounded; 0 (no return) for
-// a non-finite, non-positive or unrepresentable (≥ 131.07 m) range.
-uint16_t DistanceCounts(double range_m);
+// a non-finite, non-positive or unrepresentable range (more than 65535 counts: ≥ 131.071 m).
+// (Inline: the simulator calls it for every return.)
+inline uint16_t DistanceCounts(double range_m) {
+  // Also false for NaN; the upper bound keeps infinities out of the conversion.
+  if (!(range_m > 0.0 && range_m < 131.071)) return 0;
+  const double counts = std::floor(range_m * 500.0 + 0.5);  // round half up, no libm call
+  return counts >= 65535.5 ? 0 : static_cast<uint16_t>(counts);
+}
 
 // Writes one packet into `out`. Azimuths ≥ 36000 are wrapped.
 void EncodePacket(std::span<const FiringBlock, kBlocksPerPacket> blocks, uint32_t timestamp_us,

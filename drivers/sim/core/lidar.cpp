@@ -18,12 +18,16 @@ class FiringNoise {
  public:
   FiringNoise(uint64_t seed, uint64_t firing) : key_(Mix(seed ^ Mix(firing))) {}
   double Uniform(uint64_t k) const { return static_cast<double>(Mix(key_ + k) >> 11) * 0x1.0p-53; }
-  // Two independent standard normals (Box–Muller).
+  // Two independent standard normals (Marsaglia's polar method: no sine or cosine; the
+  // draws after the rejected pairs are the firing's next counters).
   std::pair<double, double> Normals() const {
-    const double u = 1.0 - Uniform(2);  // (0, 1]
-    const double v = Uniform(3);
-    const double r = std::sqrt(-2.0 * std::log(u));
-    return {r * std::cos(2.0 * M_PI * v), r * std::sin(2.0 * M_PI * v)};
+    for (uint64_t k = 2;; k += 2) {
+      const double u = 2.0 * Uniform(k) - 1.0, v = 2.0 * Uniform(k + 1) - 1.0;
+      const double s = u * u + v * v;
+      if (s >= 1.0 || s == 0.0) continue;
+      const double f = std::sqrt(-2.0 * std::log(s) / s);
+      return {u * f, v * f};
+    }
   }
 
  private:
@@ -174,7 +178,8 @@ void Hdl32eSim::Next(const RayCaster& world,
           config_.intensity_gain * (m.reflectivity * (0.3 + 0.7 * cos_incidence)) + 255.0 * retro +
           config_.intensity_noise * n_intensity;
       blocks[b].distance[j] = counts;
-      blocks[b].intensity[j] = static_cast<uint8_t>(std::clamp(std::lround(intensity), 1L, 255L));
+      blocks[b].intensity[j] =
+          static_cast<uint8_t>(std::clamp(std::floor(intensity + 0.5), 1.0, 255.0));
       out->label[slot] = h.label;
       out->instance[slot] = h.instance;
       ++out->returns;
