@@ -119,8 +119,12 @@ TEST_F(SimRun, TheRealDecoderReadsThePacketsAndTheLabelsPairWithItsClouds) {
       ++by_class[l];
       // The sensor is 1.5 m above the road: the ground surfaces lie 1.5 m below it (the
       // sidewalks a kerb higher), give or take the noise and the stepped kerb raster.
-      if (msgs::IsGroundLabel(l)) EXPECT_NEAR(p.z, -1.45, 0.25) << "label " << l;
-      if (l == static_cast<uint16_t>(msgs::PointLabel::kCurb)) EXPECT_NEAR(p.z, -1.45, 0.2);
+      if (msgs::IsGroundLabel(l)) {
+        EXPECT_NEAR(p.z, -1.45, 0.25) << "label " << l;
+      }
+      if (l == static_cast<uint16_t>(msgs::PointLabel::kCurb)) {
+        EXPECT_NEAR(p.z, -1.45, 0.2);
+      }
     }
   }
   // The scene has roads, sidewalks, curbs and buildings in view.
