@@ -2,12 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -141,22 +142,34 @@ class Section {
     }
     return true;
   }
+  // ${NAME} (NAME = [A-Za-z_][A-Za-z0-9_]*) replaced by the variable; other text kept.
   std::string Expand(const YAML::Node& at, const std::string& key, const std::string& s) const {
-    static const std::regex var(R"(\$\{([A-Za-z_][A-Za-z0-9_]*)\})");
     std::string out;
-    auto begin = std::sregex_iterator(s.begin(), s.end(), var);
-    size_t last = 0;
-    for (auto it = begin; it != std::sregex_iterator(); ++it) {
-      out += s.substr(last, it->position() - last);
-      const auto found = vars_->find((*it)[1].str());
-      if (found == vars_->end()) {
-        Error(at, key, "unknown variable ${" + (*it)[1].str() + "}");
-      } else {
-        out += found->second;
+    size_t i = 0;
+    while (i < s.size()) {
+      const size_t open = s.find("${", i);
+      if (open == std::string::npos) break;
+      const size_t close = s.find('}', open + 2);
+      const std::string name =
+          close == std::string::npos ? std::string() : s.substr(open + 2, close - open - 2);
+      const bool valid = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0])) &&
+                         std::all_of(name.begin(), name.end(), [](char c) {
+                           return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                         });
+      if (!valid) {  // not a variable: the text stays as it is
+        out += s.substr(i, open + 2 - i);
+        i = open + 2;
+        continue;
       }
-      last = it->position() + it->length();
+      out += s.substr(i, open - i);
+      const auto found = vars_->find(name);
+      if (found == vars_->end())
+        Error(at, key, "unknown variable ${" + name + "}");
+      else
+        out += found->second;
+      i = close + 1;
     }
-    return out + s.substr(last);
+    return out + s.substr(std::min(i, s.size()));
   }
 
   YAML::Node node_;
@@ -342,33 +355,62 @@ void ReadLidar(Section s, LidarConfig& c) {
 }  // namespace
 
 int64_t ParseUtc(const std::string& text) {
-  static const std::regex re(
-      R"((\d{4})-(\d{2})-(\d{2})[T ](\d{2}):(\d{2}):(\d{2})(\.\d{1,9})?(Z|[+-]\d{2}:\d{2}))");
-  std::smatch m;
-  if (!std::regex_match(text, m, re))
-    throw std::invalid_argument("'" + text + "' is not a UTC time like 2026-06-01T09:00:00Z");
-  std::tm tm{};
-  tm.tm_year = std::stoi(m[1]) - 1900;
-  tm.tm_mon = std::stoi(m[2]) - 1;
-  tm.tm_mday = std::stoi(m[3]);
-  tm.tm_hour = std::stoi(m[4]);
-  tm.tm_min = std::stoi(m[5]);
-  tm.tm_sec = std::stoi(m[6]);
-  if (tm.tm_mon > 11 || tm.tm_mday < 1 || tm.tm_mday > 31 || tm.tm_hour > 23 || tm.tm_min > 59 ||
-      tm.tm_sec > 60)
+  // YYYY-MM-DD(T| )hh:mm:ss[.f{1,9}](Z|+hh:mm|-hh:mm), read by position.
+  const auto bad = [&text]() {
+    return std::invalid_argument("'" + text + "' is not a UTC time like 2026-06-01T09:00:00Z");
+  };
+  auto digits = [&text](size_t at, size_t n, int* out) {
+    if (at + n > text.size()) return false;
+    int v = 0;
+    for (size_t k = at; k < at + n; ++k) {
+      if (!std::isdigit(static_cast<unsigned char>(text[k]))) return false;
+      v = v * 10 + (text[k] - '0');
+    }
+    *out = v;
+    return true;
+  };
+  int year, month, day, hour, minute, second;
+  if (!digits(0, 4, &year) || text.size() < 19 || text[4] != '-' || !digits(5, 2, &month) ||
+      text[7] != '-' || !digits(8, 2, &day) || (text[10] != 'T' && text[10] != ' ') ||
+      !digits(11, 2, &hour) || text[13] != ':' || !digits(14, 2, &minute) || text[16] != ':' ||
+      !digits(17, 2, &second))
+    throw bad();
+  size_t at = 19;
+  int64_t fraction_ns = 0;
+  if (at < text.size() && text[at] == '.') {
+    size_t n = 0;
+    int64_t scale = 100'000'000;
+    for (++at; at < text.size() && std::isdigit(static_cast<unsigned char>(text[at])); ++at, ++n) {
+      if (n == 9) throw bad();
+      fraction_ns += (text[at] - '0') * scale;
+      scale /= 10;
+    }
+    if (n == 0) throw bad();
+  }
+  int64_t zone_s = 0;
+  if (at < text.size() && text[at] == 'Z') {
+    ++at;
+  } else if (at < text.size() && (text[at] == '+' || text[at] == '-')) {
+    int zh, zm;
+    if (!digits(at + 1, 2, &zh) || at + 3 >= text.size() || text[at + 3] != ':' ||
+        !digits(at + 4, 2, &zm))
+      throw bad();
+    zone_s = (text[at] == '+' ? 1 : -1) * (zh * 3600 + zm * 60);
+    at += 6;
+  } else {
+    throw bad();
+  }
+  if (at != text.size()) throw bad();
+  if (month < 1 || month > 12 || day < 1 || day > 31 || hour > 23 || minute > 59 || second > 60)
     throw std::invalid_argument("'" + text + "' has a field out of range");
-  int64_t ns = static_cast<int64_t>(timegm(&tm)) * 1'000'000'000;
-  if (m[7].matched) {
-    std::string frac = m[7].str().substr(1);
-    frac.resize(9, '0');
-    ns += std::stoll(frac);
-  }
-  const std::string zone = m[8];
-  if (zone != "Z") {
-    const int64_t minutes = std::stoi(zone.substr(1, 2)) * 60 + std::stoi(zone.substr(4, 2));
-    ns -= (zone[0] == '+' ? 1 : -1) * minutes * 60 * 1'000'000'000;
-  }
-  return ns;
+  std::tm tm{};
+  tm.tm_year = year - 1900;
+  tm.tm_mon = month - 1;
+  tm.tm_mday = day;
+  tm.tm_hour = hour;
+  tm.tm_min = minute;
+  tm.tm_sec = second;
+  return (static_cast<int64_t>(timegm(&tm)) - zone_s) * 1'000'000'000 + fraction_ns;
 }
 
 Scenario ParseScenario(const std::string& text, const std::string& file,
