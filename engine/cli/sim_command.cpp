@@ -150,10 +150,9 @@ int RunSim(const SimArgs& args, const std::atomic<bool>* stop) {
                      static_cast<unsigned long long>(c.odometry),
                      static_cast<unsigned long long>(c.imu),
                      static_cast<unsigned long long>(c.fixes));
-        std::fprintf(stderr,
-                     "sim: wrote %s/{sensors.mcap, lidar.pcap, world.png, summary.json, "
-                     "ground_truth/}\n",
-                     args.out_dir.c_str());
+        std::fprintf(stderr, "sim: wrote %s/{sensors.mcap,%s%s summary.json, ground_truth/}\n",
+                     args.out_dir.c_str(), args.no_pcap ? "" : " lidar.pcap,",
+                     args.no_png ? "" : " world.png,");
       }
     }
   } catch (const std::exception& e) {
