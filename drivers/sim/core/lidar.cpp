@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/world/random.hpp"
 #include "velodyne/hdl32e_encoder.hpp"
 
 namespace navgraph::sim {
@@ -31,12 +32,7 @@ class FiringNoise {
   }
 
  private:
-  static uint64_t Mix(uint64_t x) {
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-  }
+  static uint64_t Mix(uint64_t x) { return SplitMix64(x); }
   uint64_t key_;
 };
 constexpr int64_t kHourNs = int64_t{3600} * 1'000'000'000;

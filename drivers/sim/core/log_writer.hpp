@@ -26,7 +26,6 @@
 
 #include "sim/core/messages.hpp"
 #include "sim/core/simulator.hpp"
-#include "velodyne/hdl32e.hpp"
 
 namespace navgraph::sim {
 

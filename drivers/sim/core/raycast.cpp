@@ -189,42 +189,9 @@ void RayCaster::SetDynamic(std::span<const BodyPart> parts) {
 
 Hit RayCaster::Cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
                     float max_range) const {
-  const Impl& m = *impl_;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  InitRay(rh, origin, direction, max_range);
-  rtcIntersect1(m.world, &context, &rh);
   Hit hit;
-  Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-  if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-    hit.hit = true;
-    hit.distance = rh.ray.tfar;
-    hit.label = m.label[rh.hit.primID];
-    hit.instance = m.instance[rh.hit.primID];
-    hit.material = m.material[rh.hit.primID];
-    normal = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-  }
-  if (m.active > 0) {
-    const float tfar = rh.ray.tfar;
-    InitRay(rh, origin, direction, tfar);
-    rtcIntersect1(m.dynamic, &context, &rh);
-    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-      const size_t i = rh.hit.instID[0];
-      const BodyPart& part = m.parts[i];
-      hit.hit = true;
-      hit.distance = rh.ray.tfar;
-      hit.label = part.label;
-      hit.instance = part.instance;
-      hit.material = part.material;
-      normal = m.normal_matrix[i] * Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-    }
-  }
-  if (hit.hit) {
-    const float len = normal.norm();
-    normal = len > 0.f ? Eigen::Vector3f(normal / len) : Eigen::Vector3f(-direction);
-    hit.normal = normal.dot(direction) > 0.f ? Eigen::Vector3f(-normal) : normal;
-  }
+  Cast(std::span<const Eigen::Vector3f>(&origin, 1),
+       std::span<const Eigen::Vector3f>(&direction, 1), max_range, std::span<Hit>(&hit, 1));
   return hit;
 }
 

@@ -29,6 +29,8 @@ class Section {
   }
 
   bool present() const { return node_ && node_.IsMap(); }
+  // The node of a key (for the line of a message), or of the section.
+  YAML::Node At(const char* key) const { return present() && node_[key] ? node_[key] : node_; }
   bool Has(const char* key) const { return present() && node_[key]; }
 
   template <class T>
@@ -232,14 +234,14 @@ void ReadOsm(Section s, OsmConfig& c) {
   s.GetNumbers("bbox", box);
   if (!box.empty()) {
     if (box.size() != 4)
-      s.Error(YAML::Node(), "bbox", "expected [min_lat, min_lon, max_lat, max_lon]");
+      s.Error(s.At("bbox"), "bbox", "expected [min_lat, min_lon, max_lat, max_lon]");
     else
       c.bbox = LatLonBox{box[0], box[1], box[2], box[3]};
   }
   s.GetNumbers("origin", origin);
   if (!origin.empty()) {
     if (origin.size() != 2)
-      s.Error(YAML::Node(), "origin", "expected [lat, lon]");
+      s.Error(s.At("origin"), "origin", "expected [lat, lon]");
     else
       c.origin = LatLon{origin[0], origin[1]};
   }
@@ -331,7 +333,7 @@ void ReadRoute(Section s, RouteSpec& r) {
   BIND(o, r.options, spacing);
   BIND(o, r.options, respect_oneway);
   o.Finish();
-  if (kinds > 1) s.Error(YAML::Node(), "", "give one of auto, waypoints, path");
+  if (kinds > 1) s.Error(s.At("path"), "", "give one of auto, waypoints, path");
   s.Finish();
 }
 

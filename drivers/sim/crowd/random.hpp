@@ -9,15 +9,12 @@
 #include <numbers>
 #include <random>
 
+#include "sim/world/random.hpp"
+
 namespace navgraph::sim::crowd_internal {
 
-// SplitMix64 (Steele et al. 2014): decorrelated per-actor seeds from one config seed.
-inline uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
+// Decorrelated per-actor seeds from one config seed.
+using sim::SplitMix64;
 
 // In [0, 1), 53 random bits.
 inline double Uniform01(std::mt19937_64& rng) {

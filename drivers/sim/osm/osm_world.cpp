@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "sim/osm/geo.hpp"
+#include "sim/world/random.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -93,14 +94,7 @@ std::string Number(double v) {
   return buf;
 }
 
-// ---- Seeded heights: SplitMix64 (Steele, Lea, Flood 2014), portable and stateless -----
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
+// Seeded heights: SplitMix64 (sim/world/random.hpp), portable and stateless.
 
 // ---- What the file holds, in WGS84 -----------------------------------------------------
 

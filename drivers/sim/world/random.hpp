@@ -13,6 +13,15 @@
 
 namespace navgraph::sim {
 
+// SplitMix64 (Steele, Lea, Flood 2014): a stateless 64-bit mix, for seeds and noise that
+// are a function of an index (per actor, per building, per LIDAR firing).
+inline uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
 class Rng {
  public:
   explicit Rng(uint64_t seed) : engine_(seed) {}
