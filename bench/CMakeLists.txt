@@ -37,3 +37,10 @@ foreach(part clustering features classifier tracking obstacle_grid pipeline scor
     include(perception_${part}.cmake)
   endif()
 endforeach()
+
+# Mapping benches, one file per part (bench/mapping_*.cmake).
+foreach(part pose_graph icp slam map merge eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_${part}.cmake)
+    include(mapping_${part}.cmake)
+  endif()
+endforeach()

@@ -44,6 +44,15 @@ navgraph_add_library(NAME localization_nodes
   PUBLIC_LINK navgraph::localization navgraph::engine
   PRIVATE_LINK navgraph::odometry)
 
+# The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
+# the pose graph and its solver, ICP, keyframes and loop closure, the map builder,
+# merging of partial maps, evaluation against ground truth. docs/mapping.md.
+foreach(part pose_graph icp slam map merge eval nodes)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/${part}.cmake)
+    include(mapping/${part}.cmake)
+  endif()
+endforeach()
+
 # Every shipped node type, for the CLI and for tests that use the real registry.
 navgraph_add_library(NAME nodes
   SOURCES register_all.cpp

@@ -12,6 +12,10 @@ packages=(
   libembree-dev libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev zlib1g-dev
   clang libclang-rt-14-dev nodejs
   python3 clang-format
+  # Mapping (issue 6): nanoflann for ICP's neighbour search; OpenBLAS under CHOLMOD
+  # (1.4-1.6x over the reference BLAS on the 3D pose graphs); Ceres and Open3D are the
+  # benchmarks' anchors only.
+  libnanoflann-dev libopenblas-dev libceres-dev libopen3d-dev
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -59,6 +59,7 @@ add_subdirectory(sensors)
 add_subdirectory(log)
 add_subdirectory(sim)
 add_subdirectory(perception)
+add_subdirectory(mapping)
 add_subdirectory(fuzz)
 
 # find_package(navgraph) works for a project outside this tree.
