@@ -79,21 +79,7 @@ void ScoreRemoval(const std::string& log, const perception::HumanClassifier& mod
     const int n = frame.candidates();
     probabilities.assign(n, 0.0);
     if (n > 0) model.Score(frame.features, n, {}, probabilities);
-    observations.clear();
-    candidates.clear();
-    for (size_t k = 0; k < frame.clusters.size(); ++k) {
-      const int row = frame.feature_row[k];
-      if (row < 0) continue;
-      const auto& sh = frame.shapes[k];
-      perception::Observation o;
-      o.centroid = sh.centroid;
-      o.size = sh.max - sh.min;
-      o.probability = static_cast<float>(probabilities[row]);
-      o.candidate = true;
-      o.cluster = static_cast<uint32_t>(candidates.size());
-      observations.push_back(o);
-      candidates.Add(frame.clusters[k]);
-    }
+    perception::CandidateObservations(frame, probabilities, &observations, &candidates);
     const auto tracks = tracker.Update(s.cloud.header.stamp_ns, s.sensor_to_world, observations);
     auto regions =
         perception::RegionsFromTracks(tracks, observations, frame.obstacles, candidates, remover);

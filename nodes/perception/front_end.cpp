@@ -89,4 +89,22 @@ void FrontEnd::Process(std::span<const msgs::Point> points, FrontEndFrame* f) {
   }
 }
 
+void CandidateObservations(const FrontEndFrame& frame, std::span<const double> probabilities,
+                           std::vector<Observation>* observations, Clusters* candidates) {
+  observations->clear();
+  candidates->clear();
+  for (size_t k = 0; k < frame.clusters.size(); ++k) {
+    const int row = frame.feature_row[k];
+    if (row < 0) continue;
+    Observation o;
+    o.centroid = frame.shapes[k].centroid;
+    o.size = frame.shapes[k].max - frame.shapes[k].min;
+    o.probability = static_cast<float>(probabilities[row]);
+    o.candidate = true;
+    o.cluster = static_cast<uint32_t>(candidates->size());
+    observations->push_back(o);
+    candidates->Add(frame.clusters[k]);
+  }
+}
+
 }  // namespace navgraph::perception

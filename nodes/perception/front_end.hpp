@@ -19,6 +19,7 @@
 #include "perception/ground_removal.hpp"
 #include "perception/human_candidates.hpp"
 #include "perception/human_features.hpp"
+#include "perception/people_tracker.hpp"
 #include "perception/stacked_merge.hpp"
 
 namespace navgraph::perception {
@@ -69,5 +70,12 @@ class FrontEnd {
   HumanFeatureExtractor features_;
   Clusters raw_, merged_;
 };
+
+// What the tracker sees of one revolution: one Observation per candidate cluster of
+// frame, with probabilities[row] (the classifier's P(person) of its feature row), and the
+// candidates' clusters copied into *candidates in the same order (Observation::cluster
+// indexes them, as the human remover expects). Both outputs are cleared first.
+void CandidateObservations(const FrontEndFrame& frame, std::span<const double> probabilities,
+                           std::vector<Observation>* observations, Clusters* candidates);
 
 }  // namespace navgraph::perception

@@ -17,5 +17,5 @@ target_include_directories(navgraph_perception_render SYSTEM PRIVATE ${OpenCV_IN
 navgraph_add_library(NAME perception_frontend
   SOURCES perception/front_end.cpp
   PUBLIC_LINK navgraph::perception navgraph::perception_clustering navgraph::perception_features
-    navgraph::perception_recognition
+    navgraph::perception_recognition navgraph::perception_tracking
   INCLUDE_DIRS ${NODES_INCLUDE})

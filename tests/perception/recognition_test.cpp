@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "perception/front_end.hpp"
 #include "perception/human_candidates.hpp"
 #include "perception/labelled_scans.hpp"
 #include "perception/top_down.hpp"
@@ -144,6 +145,38 @@ TEST(TopDownImage, DrawsWhereThePointsAreAndWritesAPng) {
   EXPECT_EQ(m.at<cv::Vec3b>(175, 175)[0], 0);
   EXPECT_THROW(TopDownImage(TopDownView{.half_size = -1.f}), std::invalid_argument);
   EXPECT_THROW(image.Write("/nonexistent/dir/x.png"), std::runtime_error);
+}
+
+// The tracker's view of a revolution: only candidate clusters, in order, each with the
+// probability of its own feature row and an index into the copied candidate clusters.
+TEST(CandidateObservationsTest, KeepsCandidatesInOrderWithTheirRowsProbability) {
+  FrontEndFrame frame;
+  const std::vector<uint32_t> a{0, 1}, b{2}, c{3, 4, 5};
+  frame.clusters.Add(a);
+  frame.clusters.Add(b);
+  frame.clusters.Add(c);
+  frame.shapes.resize(3);
+  frame.shapes[0].centroid = Eigen::Vector3f(1, 0, 0);
+  frame.shapes[2].centroid = Eigen::Vector3f(3, 0, 0);
+  frame.shapes[2].min = Eigen::Vector3f(2.8f, -0.2f, -1.5f);
+  frame.shapes[2].max = Eigen::Vector3f(3.2f, 0.3f, 0.2f);
+  frame.feature_row = {1, -1, 0};  // the third cluster's features are row 0
+  const std::vector<double> probabilities{0.9, 0.2};
+  std::vector<Observation> observations(5);  // stale content is cleared
+  Clusters candidates;
+  candidates.Add(b);
+  CandidateObservations(frame, probabilities, &observations, &candidates);
+  ASSERT_EQ(observations.size(), 2u);
+  ASSERT_EQ(candidates.size(), 2u);
+  EXPECT_FLOAT_EQ(observations[0].probability, 0.2f);  // cluster a, row 1
+  EXPECT_FLOAT_EQ(observations[1].probability, 0.9f);  // cluster c, row 0
+  EXPECT_EQ(observations[0].cluster, 0u);
+  EXPECT_EQ(observations[1].cluster, 1u);
+  EXPECT_TRUE(observations[1].candidate);
+  EXPECT_FLOAT_EQ(observations[1].centroid.x(), 3.f);
+  EXPECT_NEAR(observations[1].size.y(), 0.5f, 1e-6f);
+  EXPECT_EQ(candidates[1].size(), 3u);
+  EXPECT_EQ(candidates[0][1], 1u);
 }
 
 }  // namespace

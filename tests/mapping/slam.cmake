@@ -1,0 +1,1 @@
+navgraph_add_test(keyframes_test keyframes_test.cpp LIBS navgraph::mapping_slam)
