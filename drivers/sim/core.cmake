@@ -7,7 +7,7 @@ navgraph_add_library(NAME sim_core
           core/scenario.cpp core/messages.cpp core/log_writer.cpp core/live_server.cpp
   PUBLIC_LINK navgraph::sim_world navgraph::sim_mesh navgraph::sim_osm navgraph::sim_crowd
               navgraph::sim_robot navgraph::velodyne Eigen3::Eigen
-  PRIVATE_LINK embree TBB::tbb navgraph::log navgraph::net navgraph::nmea navgraph::odometry yaml-cpp
+  PRIVATE_LINK embree TBB::tbb navgraph::mapping_tum navgraph::log navgraph::net navgraph::nmea navgraph::odometry yaml-cpp
                nlohmann_json::nlohmann_json
   INCLUDE_DIRS ${SIM_INCLUDE})
 

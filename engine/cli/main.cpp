@@ -20,6 +20,7 @@
 #include <map>
 #include <thread>
 
+#include "eval_command.hpp"
 #include "navgraph/engine/graph_spec.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/engine/runtime.hpp"
@@ -511,6 +512,37 @@ int main(int argc, char** argv) {
   train_svm->add_option("--seed", svm_args.seed, "Seed of the subsample and the folds");
   train_svm->add_flag("-q,--quiet", svm_args.quiet, "No progress");
 
+  navgraph::cli::EvalArgs eval_args;
+  auto* eval = app.add_subcommand(
+      "eval",
+      "Score a mapping run against the simulator's ground truth: ATE/RPE, map-to-surface "
+      "error, pedestrian points left in the map (docs/mapping-eval.md)");
+  eval->add_option("run", eval_args.run_dir, "Mapping run directory (map, trajectory.tum)")
+      ->required();
+  eval->add_option("--truth", eval_args.truth_dir,
+                   "Simulator output directory (navgraph sim --out)")
+      ->required();
+  eval->add_option("--map", eval_args.map,
+                   "Map: PCD/PLY file or directory of tiles (default RUN/map.pcd, map.ply, "
+                   "map_tiles/)");
+  eval->add_flag("--no-map", eval_args.no_map, "Trajectory metrics only");
+  eval->add_option("--trajectory", eval_args.trajectory,
+                   "Estimated trajectory, TUM (default RUN/trajectory.tum)");
+  eval->add_option("--truth-frame", eval_args.truth_frame,
+                   "Compare with the base (trajectory.tum), the lidar (lidar.tum) or auto")
+      ->check(CLI::IsMember({"base", "lidar", "auto"}));
+  eval->add_option("--scenario", eval_args.scenario,
+                   "Scenario YAML of the world (default: from TRUTH/summary.json)");
+  eval->add_option("--align", eval_args.align, "Alignment: none (default), se3 or first")
+      ->check(CLI::IsMember({"none", "se3", "first"}));
+  eval->add_option("--max-time-difference", eval_args.max_time_difference,
+                   "Association tolerance [s] (default 0.01)");
+  eval->add_option("--off-surface", eval_args.off_surface,
+                   "Points farther from the world are off-surface [m] (default 1)");
+  eval->add_option("--report", eval_args.report, "JSON report (default RUN/eval.json)");
+  eval->add_option("--png", eval_args.png, "Top-down picture of the map and trajectories");
+  eval->add_flag("-q,--quiet", eval_args.quiet, "No table and no progress");
+
   auto* info = app.add_subcommand("info", "Describe an MCAP log: topics, counts, rates, duration");
   info->add_option("log", log_file, "MCAP file")->required();
 
@@ -545,6 +577,7 @@ int main(int argc, char** argv) {
     return navgraph::cli::RunSim(sim_args, &g_stop_requested);
   }
   if (*train_svm) return navgraph::cli::RunTrainSvm(svm_args);
+  if (*eval) return navgraph::cli::RunEval(eval_args);
 
   if (*validate) {
     const auto options = MakeLoadOptions(sets, out_dir);

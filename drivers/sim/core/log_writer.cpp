@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "mapping/tum.hpp"
 #include "navgraph/engine/node.hpp"
 #include "navgraph/log/recorder.hpp"
 #include "net/pcap_file.hpp"
@@ -22,15 +23,9 @@ using nlohmann::json;
 
 constexpr uint32_t kBroadcast = 0xFFFFFFFF;  // the HDL-32E broadcasts its packets
 
+// The TUM lines of the ground truth, in the format the mapping reads back (mapping/tum.hpp).
 std::string Tum(int64_t stamp_ns, const Eigen::Isometry3d& pose) {
-  const Eigen::Quaterniond q(pose.linear());
-  const Eigen::Vector3d t = pose.translation();
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%lld.%09lld %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n",
-                static_cast<long long>(stamp_ns / 1'000'000'000),
-                static_cast<long long>(stamp_ns % 1'000'000'000), t.x(), t.y(), t.z(), q.x(), q.y(),
-                q.z(), q.w());
-  return buf;
+  return mapping::FormatTumLine(stamp_ns, pose.translation(), Eigen::Quaterniond(pose.linear()));
 }
 
 const char* ActivityName(Activity a) {
