@@ -93,6 +93,7 @@ TEST(MapRender, DrawsPointsTrajectoriesAndFlaggedPoints) {
   RenderConfig config;
   config.resolution = 0.1f;
   config.margin = 2.f;
+  config.flagged_radius = 2;                             // radius 1 is a plus sign, not a square
   const std::vector<uint32_t> flagged{200 * 500 + 200};  // the point at (10, 10)
   RenderLayers layers;
   layers.flagged = flagged;
@@ -109,7 +110,7 @@ TEST(MapRender, DrawsPointsTrajectoriesAndFlaggedPoints) {
   };
   EXPECT_EQ(bgr(20.05, 12.55), cv::Vec3b(60, 160, 20));    // the true trajectory, green
   EXPECT_EQ(bgr(20.05, 14.55), cv::Vec3b(230, 90, 30));    // the estimate, blue
-  EXPECT_EQ(bgr(0.05, 0.05), cv::Vec3b(20, 20, 230));      // a flagged point, red
+  EXPECT_EQ(bgr(10.05, 10.05), cv::Vec3b(20, 20, 230));    // a flagged point, red
   EXPECT_NE(bgr(30.05, 10.05), cv::Vec3b(255, 255, 255));  // a map point, coloured
   EXPECT_EQ(bgr(5.05, 26.55), cv::Vec3b(255, 255, 255));   // the margin: nothing there
 
