@@ -196,11 +196,12 @@ TEST_F(EvalCli, ScoresTheSyntheticRun) {
   EXPECT_EQ(m["points"], total);
   EXPECT_EQ(m["off_surface"], kGhosts);
   EXPECT_EQ(m["on_surface"], total - kGhosts);
-  // Within 5 cm: the centroids (a raised road point might have a nearer prop, rarely).
+  // Within 5 cm: the centroids, and the few raised road points that have something nearer
+  // than their road 8 cm below (a parked car's body or wheel over them).
   const double w5 = m["within"][0]["share_of_on_surface"];
   const double on = static_cast<double>(total - kGhosts);
   EXPECT_GE(w5, kOnSurface / on - 1e-12);
-  EXPECT_LE(w5, (kOnSurface + 5) / on);
+  EXPECT_LE(w5, (kOnSurface + 0.05 * kRaised) / on);
   const double w10 = m["within"][1]["share_of_on_surface"];
   EXPECT_NEAR(w10, (kOnSurface + kRaised) / on, 1e-12);
   EXPECT_NEAR(m["surface_distance_m"]["max"].get<double>(), 0.9, 0.13);  // the person's points
@@ -208,7 +209,7 @@ TEST_F(EvalCli, ScoresTheSyntheticRun) {
   for (const auto& c : m["per_class"])
     if (c["name"] == "road") {
       road = true;
-      EXPECT_GE(c["distance_m"]["count"].get<int>(), static_cast<int>(kRaised));
+      EXPECT_GE(c["distance_m"]["count"].get<double>(), 0.95 * kRaised);
     }
   EXPECT_TRUE(road);
 
