@@ -36,7 +36,7 @@ struct RenderConfig {
   Rgb truth_color{20, 160, 60};     // green
   Rgb flagged_color{230, 20, 20};   // red
   int trajectory_thickness = 2;     // [pixels]
-  int flagged_radius = 1;           // [pixels]
+  int flagged_radius = 2;           // [pixels]
   std::string title;                // drawn top left when not empty
 };
 
