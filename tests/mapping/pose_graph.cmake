@@ -1,0 +1,5 @@
+# The pose-graph optimiser and its g2o files (nodes/mapping/pose_graph.cmake).
+navgraph_add_test(mapping_pose_graph_test ${CMAKE_CURRENT_SOURCE_DIR}/pose_graph_test.cpp
+  LIBS navgraph::mapping_pose_graph)
+navgraph_add_test(mapping_pose_graph_io_test ${CMAKE_CURRENT_SOURCE_DIR}/pose_graph_io_test.cpp
+  LIBS navgraph::mapping_pose_graph)
