@@ -77,21 +77,21 @@ class NearestWithin {
   uint32_t index_ = kNone;
 };
 
-double KernelWeight(RobustKernel kernel, double r, double s) {
+double KernelWeight(IcpKernel kernel, double r, double s) {
   switch (kernel) {
-    case RobustKernel::kNone:
+    case IcpKernel::kNone:
       return 1.0;
-    case RobustKernel::kHuber: {
+    case IcpKernel::kHuber: {
       const double a = std::abs(r);
       return a <= s ? 1.0 : s / a;
     }
-    case RobustKernel::kCauchy:
+    case IcpKernel::kCauchy:
       return 1.0 / (1.0 + (r * r) / (s * s));
-    case RobustKernel::kGemanMcClure: {
+    case IcpKernel::kGemanMcClure: {
       const double d = s * s + r * r;
       return (s * s * s * s) / (d * d);
     }
-    case RobustKernel::kTukey: {
+    case IcpKernel::kTukey: {
       if (std::abs(r) > s) return 0.0;
       const double u = 1.0 - (r * r) / (s * s);
       return u * u;

@@ -100,11 +100,11 @@ enum class IcpMetric {
 //   Cauchy       w = 1 / (1 + (r/s)²)
 //   GemanMcClure w = s⁴ / (s² + r²)²
 //   Tukey        w = (1 − (r/s)²)² for |r| ≤ s, 0 beyond
-enum class RobustKernel { kNone, kHuber, kCauchy, kGemanMcClure, kTukey };
+enum class IcpKernel { kNone, kHuber, kCauchy, kGemanMcClure, kTukey };
 
 struct IcpConfig {
   IcpMetric metric = IcpMetric::kPointToPlane;
-  RobustKernel kernel = RobustKernel::kGemanMcClure;
+  IcpKernel kernel = IcpKernel::kGemanMcClure;
   // [m] scale s of the kernel. 0.1 m: residuals of a right match are the range noise
   // (≈2 cm for the HDL-32E) plus the voxel's flattening (a few cm), and GM down-weights a
   // residual of 0.1 m to a quarter, of 0.3 m to 1 %.

@@ -192,7 +192,7 @@ TEST(Icp, PointToPointOptionRecoversTheTransform) {
   EXPECT_LT(RotationErrorDeg(r.t_target_source, p.truth), 0.1);
 }
 
-class IcpKernel : public ::testing::TestWithParam<RobustKernel> {};
+class IcpKernel : public ::testing::TestWithParam<IcpKernel> {};
 
 TEST_P(IcpKernel, ResistsTwentyPercentOutliers) {
   Pair p = MakePair(5, Pose(0.5, 0.1, 0.0, 0.0, 0.0, 3.0 * kDeg));
@@ -213,8 +213,8 @@ TEST_P(IcpKernel, ResistsTwentyPercentOutliers) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, IcpKernel,
-                         ::testing::Values(RobustKernel::kHuber, RobustKernel::kCauchy,
-                                           RobustKernel::kGemanMcClure, RobustKernel::kTukey));
+                         ::testing::Values(IcpKernel::kHuber, IcpKernel::kCauchy,
+                                           IcpKernel::kGemanMcClure, IcpKernel::kTukey));
 
 TEST(Icp, RobustKernelBeatsPlainLeastSquaresOnOutliers) {
   Pair p = MakePair(6, Pose(0.5, 0.1, 0.0, 0.0, 0.0, 3.0 * kDeg));
@@ -225,7 +225,7 @@ TEST(Icp, RobustKernelBeatsPlainLeastSquaresOnOutliers) {
     for (size_t i = 0; i < n; ++i) (*cloud)[i] = {ux(rng), uy(rng), uz(rng)};
   }
   IcpConfig plain;
-  plain.kernel = RobustKernel::kNone;
+  plain.kernel = IcpKernel::kNone;
   const IcpResult r0 = Align(p.target, p.source, Eigen::Isometry3d::Identity(), plain);
   const IcpResult r1 = Align(p.target, p.source, Eigen::Isometry3d::Identity(), IcpConfig{});
   const double e0 = TranslationError(r0.t_target_source, p.truth);
@@ -335,7 +335,7 @@ TEST(Icp, InformationIsTheRightPerturbationHessianOverTheResidualVariance) {
   const PreparedCloud target(p.target, CloudConfig{});
   const PreparedCloud source(p.source, CloudConfig{}, false);
   IcpConfig c;
-  c.kernel = RobustKernel::kNone;
+  c.kernel = IcpKernel::kNone;
   const IcpResult r = Align(target, source, p.truth, c);
   ASSERT_TRUE(r.converged) << r.message;
   const Eigen::Isometry3d t = r.t_target_source;
