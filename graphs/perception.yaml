@@ -14,36 +14,8 @@ navgraph: 1
 description: HDL-32E + odometry + gyro -> ground, people (SVM + tracking), static cloud, grid
 
 include:
+  - include/robot_drivers.yaml
   - include/perception_pipeline.yaml
-
-vars:
-  lidar_url: udp://127.0.0.1:2368
-  odom_url: udp://127.0.0.1:5601
-  gyro_url: udp://127.0.0.1:5602
-
-nodes:
-  lidar:
-    type: velodyne.udp_source
-    params: {url: "${lidar_url}"}
-  odom:
-    type: odometry.wheel_source
-    params:
-      url: "${odom_url}"
-      stamp: sensor          # the simulator stamps its lines with the sensor clock
-      ticks_per_revolution: 4096
-      wheel_radius_left: 0.15
-      wheel_radius_right: 0.15
-      track_width: 0.5
-  gyro:
-    type: imu.source
-    params: {url: "${gyro_url}", stamp: sensor}
-
-edges:
-  - {from: lidar.packets, to: decoder.packets, queue: 512}
-  - {from: odom.odom, to: deskew.odom, queue: 16}
-  - {from: gyro.imu, to: deskew.imu, queue: 32}
-  - odom.odom -> odometry.odom
-  - gyro.imu -> odometry.imu
 
 record:
   file: "${out}/perception.mcap"

@@ -58,4 +58,5 @@ navgraph_add_library(NAME nodes
   SOURCES register_all.cpp
   PUBLIC_LINK navgraph::io_nodes navgraph::perception_nodes navgraph::localization_nodes
     navgraph::velodyne_nodes navgraph::nmea_nodes navgraph::odometry_nodes navgraph::sim_nodes
+    navgraph::mapping_nodes
   INCLUDE_DIRS ${NODES_INCLUDE})

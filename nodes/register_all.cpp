@@ -2,6 +2,7 @@
 
 #include "io/register.hpp"
 #include "localization/register.hpp"
+#include "mapping/register.hpp"
 #include "nmea/register.hpp"
 #include "odometry/register.hpp"
 #include "perception/register.hpp"
@@ -14,6 +15,7 @@ void RegisterAllNodes(engine::Registry& registry) {
   io::RegisterIoNodes(registry);
   perception::RegisterPerceptionNodes(registry);
   localization::RegisterLocalizationNodes(registry);
+  mapping::RegisterMappingNodes(registry);
   velodyne::RegisterVelodyneNodes(registry);
   nmea::RegisterGnssNodes(registry);
   odometry::RegisterOdometryNodes(registry);

@@ -1,6 +1,7 @@
 # Keyframes, loop-closure candidates and the mapper that joins ICP, the pose graph and the
 # map builder (paper Sec. 5); docs/mapping.md.
 navgraph_add_library(NAME mapping_slam
-  SOURCES mapping/keyframes.cpp
-  PUBLIC_LINK Eigen3::Eigen
+  SOURCES mapping/keyframes.cpp mapping/mapper.cpp
+  PUBLIC_LINK navgraph::mapping_icp navgraph::mapping_pose_graph navgraph::mapping_map
+    Eigen3::Eigen
   INCLUDE_DIRS ${NODES_INCLUDE})

@@ -71,9 +71,50 @@ Eigen::Vector3i VoxelMap::CellOf(Key key) {
                          static_cast<int>(int64_t((key >> (2 * kBits)) & kMask) - kOffset));
 }
 
-// Walks the voxels a ray passes through (Amanatides and Woo's 3D DDA) from origin to the
-// point carve_margin short of end, and counts a miss in every occupied voxel last hit by
-// an older scan; a voxel with carve_min_rays misses is erased.
+// Amanatides and Woo's 3D DDA: calls visit(cell, t_in, t_out) for every cell of edge
+// `size` the ray origin + t·dir (|dir| = 1) passes through for t in [t0, t1], in order;
+// visit returns false to stop.
+template <class Visit>
+void WalkCells(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t0, double t1,
+               double size, Visit&& visit) {
+  const Eigen::Vector3d start = (origin + t0 * dir) / size;
+  Eigen::Vector3i cell(static_cast<int>(std::floor(start.x())),
+                       static_cast<int>(std::floor(start.y())),
+                       static_cast<int>(std::floor(start.z())));
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  for (int a = 0; a < 3; ++a) {
+    if (dir[a] > 0) {
+      step[a] = 1;
+      t_delta[a] = size / dir[a];
+      t_max[a] = t0 + ((cell[a] + 1) - start[a]) * size / dir[a];
+    } else if (dir[a] < 0) {
+      step[a] = -1;
+      t_delta[a] = -size / dir[a];
+      t_max[a] = t0 + (start[a] - cell[a]) * size / -dir[a];
+    } else {
+      step[a] = 0;
+      t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
+    }
+  }
+  double t = t0;
+  while (t < t1) {
+    int a = 0;
+    if (t_max[1] < t_max[a]) a = 1;
+    if (t_max[2] < t_max[a]) a = 2;
+    const double t_out = std::min(t_max[a], t1);
+    if (!visit(cell, t, t_out)) return;
+    t = t_max[a];
+    t_max[a] += t_delta[a];
+    cell[a] += step[a];
+  }
+}
+
+// Walks the voxels a ray passes through from origin to the point carve_margin short of
+// end, and counts a miss in every occupied voxel last hit by an older scan; a voxel with
+// carve_min_rays misses per scan that hit it is erased. Two levels: the ray steps through
+// blocks of kBlock³ voxels and walks voxel by voxel only inside blocks that hold any, so
+// that the metres of air a ray crosses cost a few steps.
 std::size_t VoxelMap::Carve(const Eigen::Vector3d& origin, const Eigen::Vector3d& end,
                             uint32_t scan) {
   const Eigen::Vector3d ray = end - origin;
@@ -87,46 +128,46 @@ std::size_t VoxelMap::Carve(const Eigen::Vector3d& origin, const Eigen::Vector3d
     if (drop <= config_.carve_clearance) return 0;
     t_end = std::min(t_end, length * (drop - config_.carve_clearance) / drop);
   }
-  const Eigen::Vector3d start = origin * inverse_size_;
-  Eigen::Vector3i cell(static_cast<int>(std::floor(start.x())),
-                       static_cast<int>(std::floor(start.y())),
-                       static_cast<int>(std::floor(start.z())));
-  Eigen::Vector3i step;
-  Eigen::Vector3d t_max, t_delta;
-  for (int a = 0; a < 3; ++a) {
-    if (dir[a] > 0) {
-      step[a] = 1;
-      t_delta[a] = config_.voxel_size / dir[a];
-      t_max[a] = ((cell[a] + 1) - start[a]) * config_.voxel_size / dir[a];
-    } else if (dir[a] < 0) {
-      step[a] = -1;
-      t_delta[a] = -config_.voxel_size / dir[a];
-      t_max[a] = (start[a] - cell[a]) * config_.voxel_size / -dir[a];
-    } else {
-      step[a] = 0;
-      t_delta[a] = t_max[a] = std::numeric_limits<double>::infinity();
-    }
-  }
   std::size_t erased = 0;
-  double t = 0;
-  while (t < t_end) {
-    if (const Key key = Pack(cell.x(), cell.y(), cell.z()); key != kInvalidKey) {
-      if (auto it = voxels_.find(key); it != voxels_.end() && it->second.last_scan < scan) {
-        Voxel& v = it->second;
-        if (++v.misses >= static_cast<uint32_t>(config_.carve_min_rays) * v.scans) {
-          voxels_.erase(it);
-          ++erased;
-        }
-      }
-    }
-    int a = 0;
-    if (t_max[1] < t_max[a]) a = 1;
-    if (t_max[2] < t_max[a]) a = 2;
-    t = t_max[a];
-    t_max[a] += t_delta[a];
-    cell[a] += step[a];
-  }
+  const double block_size = config_.voxel_size * kBlock;
+  WalkCells(origin, dir, 0.0, t_end, block_size,
+            [&](const Eigen::Vector3i& block, double t_in, double t_out) {
+              const Key block_key = Pack(block.x(), block.y(), block.z());
+              if (block_key == kInvalidKey || !blocks_.contains(block_key)) return true;
+              WalkCells(
+                  origin, dir, t_in, t_out, config_.voxel_size,
+                  [&](const Eigen::Vector3i& cell, double, double) {
+                    // Rounding at the block's faces may step into a neighbour;
+                    // its own walk counts that voxel.
+                    if ((cell.x() >> kBlockBits) != block.x() ||
+                        (cell.y() >> kBlockBits) != block.y() ||
+                        (cell.z() >> kBlockBits) != block.z()) {
+                      return true;
+                    }
+                    const Key key = Pack(cell.x(), cell.y(), cell.z());
+                    auto it = voxels_.find(key);
+                    if (it == voxels_.end() || it->second.last_scan >= scan) return true;
+                    Voxel& v = it->second;
+                    if (++v.misses >= static_cast<uint32_t>(config_.carve_min_rays) * v.scans) {
+                      voxels_.erase(it);
+                      ReleaseBlock(key);
+                      ++erased;
+                    }
+                    return true;
+                  });
+              return true;
+            });
   return erased;
+}
+
+VoxelMap::Key VoxelMap::BlockOf(Key key) {
+  const Eigen::Vector3i cell = CellOf(key);
+  return Pack(cell.x() >> kBlockBits, cell.y() >> kBlockBits, cell.z() >> kBlockBits);
+}
+
+void VoxelMap::ReleaseBlock(Key voxel_key) {
+  auto it = blocks_.find(BlockOf(voxel_key));
+  if (it != blocks_.end() && --it->second == 0) blocks_.erase(it);
 }
 
 std::size_t VoxelMap::Insert(std::span<const msgs::Point> points, const Eigen::Vector3d& origin,
@@ -156,7 +197,9 @@ std::size_t VoxelMap::Insert(std::span<const msgs::Point> points, const Eigen::V
     if (!Finite(p)) continue;
     const Key key = KeyOf(Eigen::Vector3d(p.x, p.y, p.z));
     if (key == kInvalidKey) continue;
-    Voxel& v = voxels_[key];
+    auto [it, inserted] = voxels_.try_emplace(key);
+    if (inserted) ++blocks_[BlockOf(key)];
+    Voxel& v = it->second;
     if (v.count == 0 || v.last_scan != scan) {
       ++v.scans;
       v.misses = 0;  // seen again: the misses are stale

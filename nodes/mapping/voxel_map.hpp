@@ -63,7 +63,10 @@ class VoxelMap {
   std::size_t Insert(std::span<const msgs::Point> points, const Eigen::Vector3d& origin,
                      uint32_t scan);
 
-  void Clear() { voxels_.clear(); }
+  void Clear() {
+    voxels_.clear();
+    blocks_.clear();
+  }
   std::size_t size() const { return voxels_.size(); }
   bool empty() const { return voxels_.empty(); }
   const VoxelMapConfig& config() const { return config_; }
@@ -94,10 +97,17 @@ class VoxelMap {
   static Eigen::Vector3i CellOf(Key key);
   static msgs::Point Centroid(const Voxel& v);
   std::size_t Carve(const Eigen::Vector3d& origin, const Eigen::Vector3d& end, uint32_t scan);
+  // Blocks of kBlock³ voxels with their count of occupied voxels: the carving walk skips
+  // empty blocks.
+  static constexpr int kBlockBits = 3;
+  static constexpr int kBlock = 1 << kBlockBits;
+  static Key BlockOf(Key voxel_key);
+  void ReleaseBlock(Key voxel_key);
 
   VoxelMapConfig config_;
   double inverse_size_ = 10.0;
   std::unordered_map<Key, Voxel> voxels_;
+  std::unordered_map<Key, uint32_t> blocks_;
   uint64_t points_inserted_ = 0;
   uint64_t voxels_erased_ = 0;
 };

@@ -1,0 +1,174 @@
+// The mapper end to end on a synthetic world: a walled yard with pillars, driven around
+// a square loop and a bit more with drifting odometry. ICP edges and the loop closure must
+// bring the trajectory back onto the truth; the map must hold the yard, not the drift.
+
+#include "mapping/mapper.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace navgraph::mapping {
+namespace {
+
+using msgs::Point;
+
+struct Box {
+  Eigen::Vector3d min, max;
+};
+
+// Points on the visible-ish surfaces of the yard within `range` of the sensor, in the
+// sensor frame: ground, the four walls and the pillars' faces, every `step` metres, with
+// 1 cm of range-like noise. No occlusion: ICP does not need it, and the map's free-space
+// update only ever erases less without it.
+std::vector<Point> Scan(const Eigen::Isometry3d& sensor, double range, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<Eigen::Vector3d> world;
+  const double step = 0.15;
+  const Eigen::Vector3d c = sensor.translation();
+  auto near = [&](const Eigen::Vector3d& p) {
+    return (p - c).norm() <= range && (p - c).norm() > 1.0;
+  };
+  for (double x = -5; x <= 45; x += step * 2)
+    for (double y = -5; y <= 45; y += step * 2)
+      if (Eigen::Vector3d p(x, y, 0); near(p)) world.push_back(p);
+  for (double t = -5; t <= 45; t += step)
+    for (double z = 0; z <= 4; z += step) {
+      for (const Eigen::Vector3d& p : {Eigen::Vector3d(t, -5, z), Eigen::Vector3d(t, 45, z),
+                                      Eigen::Vector3d(-5, t, z), Eigen::Vector3d(45, t, z)})
+        if (near(p)) world.push_back(p);
+    }
+  const std::vector<Box> pillars = {{{8, 6, 0}, {9, 7.5, 3}},     {{30, 3, 0}, {31.5, 4, 2}},
+                                    {{35, 25, 0}, {36, 27, 3.5}}, {{12, 33, 0}, {14, 34, 2.5}},
+                                    {{20, 18, 0}, {21, 19, 1.5}}, {{3, 22, 0}, {4.5, 23.2, 3}}};
+  for (const Box& b : pillars) {
+    for (double z = b.min.z(); z <= b.max.z(); z += step) {
+      for (double x = b.min.x(); x <= b.max.x(); x += step)
+        for (const double y : {b.min.y(), b.max.y()})
+          if (Eigen::Vector3d p(x, y, z); near(p)) world.push_back(p);
+      for (double y = b.min.y(); y <= b.max.y(); y += step)
+        for (const double x : {b.min.x(), b.max.x()})
+          if (Eigen::Vector3d p(x, y, z); near(p)) world.push_back(p);
+    }
+  }
+  const Eigen::Isometry3d to_sensor = sensor.inverse();
+  std::vector<Point> out;
+  out.reserve(world.size());
+  for (const auto& w : world) {
+    Eigen::Vector3d q = to_sensor * w;
+    q *= 1.0 + noise(rng) / std::max(1.0, q.norm());
+    Point p;
+    p.x = float(q.x());
+    p.y = float(q.y());
+    p.z = float(q.z());
+    p.intensity = 40;
+    out.push_back(p);
+  }
+  return out;
+}
+
+Eigen::Isometry3d Pose(double x, double y, double yaw, double z = 1.5) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translate(Eigen::Vector3d(x, y, z));
+  t.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return t;
+}
+
+// The true path: a 30 m square from (5, 5), counter-clockwise, then 12 m more along the
+// first side; poses every 0.5 m.
+std::vector<Eigen::Isometry3d> TruePath() {
+  std::vector<Eigen::Isometry3d> path;
+  const double side = 30;
+  for (double s = 0; s <= 4 * side + 12; s += 0.5) {
+    const int leg = static_cast<int>(s / side) % 4;
+    const double t = std::fmod(s, side);
+    const double x = leg == 0 ? 5 + t : leg == 1 ? 5 + side : leg == 2 ? 5 + side - t : 5;
+    const double y = leg == 0 ? 5 : leg == 1 ? 5 + t : leg == 2 ? 5 + side : 5 + side - t;
+    path.push_back(Pose(x, y, leg * M_PI / 2));
+  }
+  return path;
+}
+
+TEST(MapperTest, DefaultConfigIsValidAndBadFieldsNameTheirPath) {
+  EXPECT_EQ(Validate(MapperConfig{}), "");
+  MapperConfig c;
+  c.loops.candidates.search_radius = -1;
+  c.map.map.voxel_size = 0;
+  const std::string error = Validate(c);
+  EXPECT_NE(error.find("loops.candidates.search_radius = -1"), std::string::npos) << error;
+  EXPECT_NE(error.find("map.map.voxel_size = 0"), std::string::npos) << error;
+  EXPECT_THROW(Mapper{c}, std::invalid_argument);
+}
+
+TEST(MapperTest, IcpAndLoopClosureUndoTheOdometryDrift) {
+  std::mt19937 rng(3);
+  const auto truth = TruePath();
+  // Odometry: 2 % scale error and 0.4°/m of heading drift.
+  std::vector<Eigen::Isometry3d> odometry{truth[0]};
+  for (size_t i = 1; i < truth.size(); ++i) {
+    Eigen::Isometry3d delta = truth[i - 1].inverse() * truth[i];
+    delta.translation() *= 1.02;
+    delta.rotate(Eigen::AngleAxisd(0.007 * delta.translation().norm(), Eigen::Vector3d::UnitZ()));
+    odometry.push_back(odometry.back() * delta);
+  }
+  const double odometry_error = (odometry.back().translation() - truth.back().translation()).norm();
+  ASSERT_GT(odometry_error, 1.5);  // the drift is real
+
+  Mapper mapper;
+  int loops = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const auto cloud = Scan(truth[i], 25.0, rng);
+    const MapperStep step = mapper.Add(int64_t(i) * 100'000'000, odometry[i], cloud);
+    loops += step.loops_added;
+  }
+  mapper.Finish();
+  const auto& st = mapper.stats();
+  std::printf("keyframes %d icp %.2f s loops %.2f s optimize %.2f s map %.2f s\n", st.keyframes,
+              st.icp_seconds, st.loop_seconds, st.optimize_seconds, st.map_seconds);
+  EXPECT_GE(loops, 1);
+  EXPECT_GT(mapper.stats().icp_edges, mapper.stats().keyframes * 9 / 10);
+  // The map frame is the odometry frame at the first keyframe = the truth's start.
+  const auto trajectory = mapper.Trajectory();
+  ASSERT_EQ(trajectory.size(), size_t(mapper.stats().keyframes));
+  double worst = 0;
+  for (const auto& k : trajectory) {
+    const size_t i = size_t(k.stamp_ns / 100'000'000);
+    worst = std::max(worst, (k.pose.translation() - truth[i].translation()).norm());
+  }
+  EXPECT_LT(worst, 0.15) << "odometry alone ends " << odometry_error << " m off";
+  const double end_error = (mapper.CurrentPose().translation() - truth.back().translation()).norm();
+  EXPECT_LT(end_error, 0.15);
+
+  // The map: the pillar at x in [8, 9] seen from everywhere lands in one place.
+  std::size_t pillar = 0, ghost = 0;
+  for (const auto& p : mapper.map_builder().map().Points()) {
+    if (p.z < 0.5f || p.z > 1.5f) continue;
+    if (p.x > 7.7f && p.x < 9.3f && p.y > 5.7f && p.y < 7.8f) ++pillar;
+    if (p.x > 9.4f && p.x < 11.f && p.y > 5.7f && p.y < 7.8f) ++ghost;  // a drifted copy
+  }
+  EXPECT_GT(pillar, 50u);
+  EXPECT_LT(ghost, pillar / 20 + 1);
+}
+
+TEST(MapperTest, RejectsANonFinitePose) {
+  Mapper mapper;
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad(1, 3) = std::nan("");
+  EXPECT_THROW(mapper.Add(0, bad, {}), std::invalid_argument);
+}
+
+TEST(MapperTest, EmptyCloudsMakeOdometryOnlyKeyframes) {
+  Mapper mapper;
+  for (int i = 0; i < 5; ++i) mapper.Add(i * 100'000'000, Pose(i * 1.5, 0, 0), {});
+  mapper.Finish();
+  EXPECT_EQ(mapper.stats().keyframes, 5);
+  EXPECT_EQ(mapper.stats().icp_edges, 0);
+  EXPECT_EQ(mapper.stats().odometry_only, 4);
+  EXPECT_NEAR(mapper.Trajectory().back().pose.translation().x(), 6.0, 1e-9);
+  EXPECT_TRUE(mapper.map_builder().map().empty());
+}
+
+}  // namespace
+}  // namespace navgraph::mapping
