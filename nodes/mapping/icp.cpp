@@ -271,16 +271,17 @@ struct PreparedCloud::Impl {
   CloudAdaptor adaptor;
   std::unique_ptr<KdTree> tree;
 
-  void Build(std::span<const Eigen::Vector3f> in, bool with_normals) {
+  void Build(std::span<const Eigen::Vector3f> in, Prepare prepare) {
     VoxelDownsampleStats stats;
     points = VoxelDownsample(in, config.voxel_size, &stats);
     input = stats.input;
     non_finite = stats.non_finite + stats.out_of_range;
     adaptor.points = &points;
+    if (prepare == Prepare::kPointsOnly) return;
     // Leaf size 10: measured against 4 and 20 on the HDL-32E pair (docs/mapping-icp.md).
     tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    has_normals = with_normals;
-    if (with_normals) EstimateNormals();
+    has_normals = prepare == Prepare::kTreeAndNormals;
+    if (has_normals) EstimateNormals();
   }
 
   // Normals by PCA of the k nearest neighbours within normal_radius: the eigenvector of
@@ -329,16 +330,16 @@ PreparedCloud::PreparedCloud() : impl_(std::make_unique<Impl>()) {
 }
 
 PreparedCloud::PreparedCloud(std::span<const Eigen::Vector3f> points, const CloudConfig& config,
-                             bool with_normals)
+                             Prepare prepare)
     : impl_(std::make_unique<Impl>()) {
   if (std::string msg = Validate(config); !msg.empty()) throw std::invalid_argument(msg);
   impl_->config = config;
-  impl_->Build(points, with_normals);
+  impl_->Build(points, prepare);
 }
 
 PreparedCloud::PreparedCloud(std::span<const msgs::Point> points, const CloudConfig& config,
-                             bool with_normals)
-    : PreparedCloud(std::span<const Eigen::Vector3f>(ToVectors(points)), config, with_normals) {}
+                             Prepare prepare)
+    : PreparedCloud(std::span<const Eigen::Vector3f>(ToVectors(points)), config, prepare) {}
 
 PreparedCloud::~PreparedCloud() = default;
 PreparedCloud::PreparedCloud(PreparedCloud&&) noexcept = default;
@@ -348,6 +349,7 @@ size_t PreparedCloud::size() const { return impl_->points.size(); }
 const std::vector<Eigen::Vector3d>& PreparedCloud::points() const { return impl_->points; }
 const std::vector<Eigen::Vector3d>& PreparedCloud::normals() const { return impl_->normals; }
 bool PreparedCloud::has_normals() const { return impl_->has_normals; }
+bool PreparedCloud::has_tree() const { return impl_->tree != nullptr; }
 size_t PreparedCloud::valid_normals() const { return impl_->valid_normals; }
 size_t PreparedCloud::input_size() const { return impl_->input; }
 size_t PreparedCloud::non_finite() const { return impl_->non_finite; }
@@ -385,7 +387,9 @@ IcpResult Align(const PreparedCloud& target, const PreparedCloud& source,
   if (!initial_guess.matrix().allFinite())
     return fail(IcpStatus::kInvalidConfig, "initial_guess is not finite");
   const bool plane = config.metric == IcpMetric::kPointToPlane;
-  if (plane && !target.has_normals())
+  if (!target.has_tree() && !target.empty())
+    return fail(IcpStatus::kInvalidConfig, "the target was prepared without a KD-tree");
+  if (plane && !target.has_normals() && !target.empty())
     return fail(IcpStatus::kInvalidConfig,
                 "metric = point-to-plane needs a target prepared with normals");
   const auto min_pairs = static_cast<size_t>(config.min_correspondences);
@@ -529,8 +533,10 @@ IcpResult Align(std::span<const Eigen::Vector3f> target, std::span<const Eigen::
     result.message = msg;
     return result;
   }
-  const PreparedCloud t(target, cloud, config.metric == IcpMetric::kPointToPlane);
-  const PreparedCloud s(source, cloud, false);
+  const PreparedCloud t(
+      target, cloud,
+      config.metric == IcpMetric::kPointToPlane ? Prepare::kTreeAndNormals : Prepare::kTree);
+  const PreparedCloud s(source, cloud, Prepare::kPointsOnly);
   return Align(t, s, initial_guess, config);
 }
 

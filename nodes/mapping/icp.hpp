@@ -51,8 +51,13 @@ struct CloudConfig {
 // constraint: <constraint>".
 std::string Validate(const CloudConfig& config);
 
-// A cloud ready for registration: its downsampled points, a KD-tree over them and,
-// if asked for, their normals. Build it once per keyframe and register it against many
+// What PreparedCloud builds: a source needs only its points; a target needs the KD-tree,
+// and its normals for point-to-plane. A keyframe that serves as both (loop closure) is
+// prepared as kTreeAndNormals once.
+enum class Prepare { kPointsOnly, kTree, kTreeAndNormals };
+
+// A cloud ready for registration: its downsampled points and, as asked for, a KD-tree
+// over them and their normals. Build it once per keyframe and register it against many
 // sources. Thread-compatible: const methods may be called from several threads at once
 // (Align on the same target from several threads is safe). Movable, not copyable.
 class PreparedCloud {
@@ -61,10 +66,10 @@ class PreparedCloud {
   // Throws std::invalid_argument with Validate's message if `config` is invalid. Points
   // with a NaN or infinite coordinate are skipped and counted (non_finite()).
   PreparedCloud(std::span<const Eigen::Vector3f> points, const CloudConfig& config,
-                bool with_normals = true);
+                Prepare prepare = Prepare::kTreeAndNormals);
   // The same from message points (x, y, z; other fields ignored).
   PreparedCloud(std::span<const msgs::Point> points, const CloudConfig& config,
-                bool with_normals = true);
+                Prepare prepare = Prepare::kTreeAndNormals);
   ~PreparedCloud();
   PreparedCloud(PreparedCloud&&) noexcept;
   PreparedCloud& operator=(PreparedCloud&&) noexcept;
@@ -75,12 +80,14 @@ class PreparedCloud {
   // One per point when built with normals (unit; zero where undefined), else empty.
   const std::vector<Eigen::Vector3d>& normals() const;
   bool has_normals() const;
+  bool has_tree() const;
   size_t valid_normals() const;  // normals that are not zero
   size_t input_size() const;     // points given, including non-finite ones
   size_t non_finite() const;     // points skipped for a NaN or infinite coordinate
   const CloudConfig& config() const;
 
-  // The nearest point to `query` within `max_distance` [m]: its index, or -1 if none.
+  // The nearest point to `query` within `max_distance` [m]: its index, or -1 if none (or
+  // if the cloud was prepared without a tree).
   // `squared_distance` (may be null) receives its squared distance.
   long Nearest(const Eigen::Vector3d& query, double max_distance,
                double* squared_distance = nullptr) const;
@@ -182,7 +189,8 @@ struct IcpResult {
 };
 
 // Registers `source` to `target` from `initial_guess` (T_target_source, e.g. from
-// odometry). Point-to-plane needs a target prepared with normals; the source needs none.
+// odometry). The target needs a tree, and normals for point-to-plane (else
+// kInvalidConfig); the source only its points.
 // Never throws for bad data: failures are a result with converged = false and a status.
 IcpResult Align(const PreparedCloud& target, const PreparedCloud& source,
                 const Eigen::Isometry3d& initial_guess, const IcpConfig& config = {});

@@ -281,7 +281,7 @@ TEST(Icp, EmptySingleAndNanInputsGiveDefinedResults) {
     p.source[i * 11].z() = std::numeric_limits<float>::infinity();
   }
   const PreparedCloud target(p.target, CloudConfig{});
-  const PreparedCloud source(p.source, CloudConfig{}, false);
+  const PreparedCloud source(p.source, CloudConfig{}, Prepare::kPointsOnly);
   EXPECT_EQ(target.non_finite(), 1000u);
   EXPECT_EQ(source.non_finite(), 1000u);
   EXPECT_EQ(target.input_size(), 30000u);
@@ -302,13 +302,17 @@ TEST(Icp, DisjointCloudsHaveTooFewCorrespondences) {
 
 TEST(Icp, PointToPlaneNeedsATargetWithNormals) {
   const Pair p = MakePair(10, Eigen::Isometry3d::Identity(), 5000);
-  const PreparedCloud target(p.target, CloudConfig{}, false);
-  const PreparedCloud source(p.source, CloudConfig{}, false);
+  const PreparedCloud target(p.target, CloudConfig{}, Prepare::kTree);
+  const PreparedCloud source(p.source, CloudConfig{}, Prepare::kPointsOnly);
   const IcpResult r = Align(target, source, Eigen::Isometry3d::Identity());
   EXPECT_EQ(r.status, IcpStatus::kInvalidConfig);
+  EXPECT_EQ(r.message, "metric = point-to-plane needs a target prepared with normals");
   IcpConfig c;
   c.metric = IcpMetric::kPointToPoint;
   EXPECT_TRUE(Align(target, source, Eigen::Isometry3d::Identity(), c).converged);
+  // A target without its tree cannot be searched, whatever the metric.
+  EXPECT_EQ(Align(source, source, Eigen::Isometry3d::Identity(), c).status,
+            IcpStatus::kInvalidConfig);
 }
 
 TEST(Icp, APreparedTargetIsReusedForManySources) {
@@ -318,7 +322,7 @@ TEST(Icp, APreparedTargetIsReusedForManySources) {
   for (int k = 0; k < 3; ++k) {
     const Eigen::Isometry3d truth = Pose(0.2 * k, -0.1 * k, 0, 0, 0, (k - 1) * 2.0 * kDeg);
     const auto src = Transformed(StreetScene(rng, 50000, 0.01), truth.inverse());
-    const PreparedCloud source(src, CloudConfig{}, false);
+    const PreparedCloud source(src, CloudConfig{}, Prepare::kPointsOnly);
     const IcpResult a = Align(target, source, Eigen::Isometry3d::Identity());
     const IcpResult b = Align(scene, src, Eigen::Isometry3d::Identity());
     ASSERT_TRUE(a.converged) << a.message;
@@ -333,7 +337,7 @@ TEST(Icp, APreparedTargetIsReusedForManySources) {
 TEST(Icp, InformationIsTheRightPerturbationHessianOverTheResidualVariance) {
   const Pair p = MakePair(12, Pose(0.4, 0.3, 0.1, 2 * kDeg, -1 * kDeg, 20 * kDeg), 30000);
   const PreparedCloud target(p.target, CloudConfig{});
-  const PreparedCloud source(p.source, CloudConfig{}, false);
+  const PreparedCloud source(p.source, CloudConfig{}, Prepare::kPointsOnly);
   IcpConfig c;
   c.kernel = RobustKernel::kNone;
   const IcpResult r = Align(target, source, p.truth, c);
