@@ -377,7 +377,7 @@ int main(int argc, char** argv) {
   const std::vector<Method> methods = {
       {"ours point-to-plane (GM, adaptive)",
        [&](const Cloud& t, const Cloud& s) { return Ours(t, s, plane); }},
-      {"ours point-to-plane (GM 0.1 m fixed)",
+      {"ours point-to-plane (GM, fixed 0.05 m scale)",
        [&](const Cloud& t, const Cloud& s) { return Ours(t, s, plane_fixed); }},
       {"ours point-to-plane, coarse 1 m → fine", OursCoarseToFine},
       {"ours point-to-point (GM, adaptive)",

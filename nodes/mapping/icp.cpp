@@ -39,11 +39,12 @@ void AddViolation(std::ostringstream& out, std::string_view field, const T& valu
   out << ". Violated constraint: " << constraint;
 }
 
-// nanoflann's view of the prepared points.
+// nanoflann's view of the prepared points, in float: half the memory traffic of the
+// search, which dominates the run time (the residuals are computed in double).
 struct CloudAdaptor {
-  const std::vector<Eigen::Vector3d>* points = nullptr;
+  const std::vector<Eigen::Vector3f>* points = nullptr;
   size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(size_t index, size_t dim) const { return (*points)[index][dim]; }
+  float kdtree_get_pt(size_t index, size_t dim) const { return (*points)[index][dim]; }
   template <class BBox>
   bool kdtree_get_bbox(BBox&) const {
     return false;
@@ -51,7 +52,7 @@ struct CloudAdaptor {
 };
 
 using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
                                         CloudAdaptor, 3, uint32_t>;
 
 // The nearest neighbour within a radius. Unlike nanoflann's KNNResultSet, which starts
@@ -59,21 +60,21 @@ using KdTree =
 // query with no target point near it costs a few node visits.
 class NearestWithin {
  public:
-  explicit NearestWithin(double max_squared) : worst_(max_squared) {}
-  bool addPoint(double squared, uint32_t index) {
+  explicit NearestWithin(float max_squared) : worst_(max_squared) {}
+  bool addPoint(float squared, uint32_t index) {
     if (squared < worst_) {
       worst_ = squared;
       index_ = index;
     }
     return true;
   }
-  double worstDist() const { return worst_; }
+  float worstDist() const { return worst_; }
   bool full() const { return index_ != kNone; }
   long index() const { return full() ? static_cast<long>(index_) : -1; }
 
  private:
   static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-  double worst_;
+  float worst_;
   uint32_t index_ = kNone;
 };
 
@@ -110,7 +111,9 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 struct NormalEquations {
   Matrix6d h = Matrix6d::Zero();
   Vector6d g = Vector6d::Zero();
-  size_t correspondences = 0;  // source points with a target point within the distance
+  size_t within = 0;           // source points with a target point within the distance
+  size_t correspondences = 0;  // of those, the ones used (point-to-plane: the target's
+                               // nearest point has a normal)
   double weight_sum = 0.0;
   double weighted_squared = 0.0;  // Σ w r²
   double squared = 0.0;           // Σ r² over the correspondences (for the RMSE)
@@ -140,6 +143,7 @@ NormalEquations Linearise(const PreparedCloud& target, const PreparedCloud& sour
     const Eigen::Vector3d pt = t * p;
     const long j = target.Nearest(pt, config.max_correspondence_distance);
     if (j < 0) continue;
+    ++eq.within;
     const Eigen::Vector3d& q = tp[static_cast<size_t>(j)];
     if (plane) {
       const Eigen::Vector3d& n = tn[static_cast<size_t>(j)];
@@ -264,6 +268,7 @@ struct PreparedCloud::Impl {
   CloudConfig config;
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3d> normals;
+  std::vector<Eigen::Vector3f> points_f;  // the KD-tree's copy
   size_t input = 0;
   size_t non_finite = 0;
   size_t valid_normals = 0;
@@ -276,8 +281,10 @@ struct PreparedCloud::Impl {
     points = VoxelDownsample(in, config.voxel_size, &stats);
     input = stats.input;
     non_finite = stats.non_finite + stats.out_of_range;
-    adaptor.points = &points;
     if (prepare == Prepare::kPointsOnly) return;
+    points_f.reserve(points.size());
+    for (const Eigen::Vector3d& p : points) points_f.push_back(p.cast<float>());
+    adaptor.points = &points_f;
     // Leaf size 10: measured against 4 and 20 on the HDL-32E pair (docs/mapping-icp.md).
     tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     has_normals = prepare == Prepare::kTreeAndNormals;
@@ -291,12 +298,12 @@ struct PreparedCloud::Impl {
     const size_t k = std::min(points.size(), static_cast<size_t>(config.normal_neighbors));
     if (k < 3) return;
     std::vector<uint32_t> index(k);
-    std::vector<double> squared(k);
+    std::vector<float> squared(k);
     const double r2 = config.normal_radius * config.normal_radius;
     for (size_t i = 0; i < points.size(); ++i) {
-      nanoflann::KNNResultSet<double, uint32_t, size_t> result(k);
+      nanoflann::KNNResultSet<float, uint32_t, size_t> result(k);
       result.init(index.data(), squared.data());
-      tree->findNeighbors(result, points[i].data(), nanoflann::SearchParams());
+      tree->findNeighbors(result, points_f[i].data(), nanoflann::SearchParams());
       const size_t found = result.size();
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       size_t used = 0;
@@ -326,7 +333,7 @@ struct PreparedCloud::Impl {
 };
 
 PreparedCloud::PreparedCloud() : impl_(std::make_unique<Impl>()) {
-  impl_->adaptor.points = &impl_->points;
+  impl_->adaptor.points = &impl_->points_f;
 }
 
 PreparedCloud::PreparedCloud(std::span<const Eigen::Vector3f> points, const CloudConfig& config,
@@ -358,8 +365,9 @@ const CloudConfig& PreparedCloud::config() const { return impl_->config; }
 long PreparedCloud::Nearest(const Eigen::Vector3d& query, double max_distance,
                             double* squared_distance) const {
   if (impl_->points.empty() || !impl_->tree) return -1;
-  NearestWithin result(max_distance * max_distance);
-  impl_->tree->findNeighbors(result, query.data(), nanoflann::SearchParams());
+  NearestWithin result(static_cast<float>(max_distance * max_distance));
+  const Eigen::Vector3f q = query.cast<float>();
+  impl_->tree->findNeighbors(result, q.data(), nanoflann::SearchParams());
   if (squared_distance != nullptr && result.full()) *squared_distance = result.worstDist();
   return result.index();
 }
@@ -458,7 +466,7 @@ IcpResult Align(const PreparedCloud& target, const PreparedCloud& source,
       next_scale = std::clamp(config.adaptive_scale * 1.4826 * *mid, config.kernel_scale,
                               config.max_correspondence_distance);
     }
-    const bool scale_settled = std::abs(next_scale - scale) <= 0.01 * scale;
+    const bool scale_settled = std::abs(next_scale - scale) <= 0.02 * scale;
     scale = next_scale;
     if (delta.head<3>().norm() < config.translation_tolerance &&
         delta.tail<3>().norm() < config.rotation_tolerance && scale_settled) {
@@ -473,7 +481,7 @@ IcpResult Align(const PreparedCloud& target, const PreparedCloud& source,
   // frame of the pose-graph edge.
   const NormalEquations eq = Linearise(target, source, t, config, scale, true, nullptr);
   result.correspondences = eq.correspondences;
-  result.fitness = static_cast<double>(eq.correspondences) / static_cast<double>(source.size());
+  result.fitness = static_cast<double>(eq.within) / static_cast<double>(source.size());
   result.inlier_rmse = eq.correspondences > 0
                            ? std::sqrt(eq.squared / static_cast<double>(eq.correspondences))
                            : 0.0;

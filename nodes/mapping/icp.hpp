@@ -42,9 +42,12 @@ struct CloudConfig {
   // with fewer than 3 neighbours left (or a degenerate, linear neighbourhood) has no normal
   // and is not used by point-to-plane ICP.
   double normal_radius = 1.0;
-  // A neighbourhood is linear, and its normal undefined, when the middle eigenvalue of the
-  // covariance is below this share of the largest (a pole, a single scan line).
-  double min_planarity = 0.01;
+  // A neighbourhood is elongated, and its normal ill-defined about its long axis, when the
+  // middle eigenvalue of the covariance is below this share of the largest: a pole, an
+  // edge, or the near-field ground where the neighbours all lie on one scan ring. 0.3
+  // (rather than 0.01 or 0.1) halved the error on the simulated pairs and on the HDL-32E
+  // pair (docs/mapping-icp.md, "Tuning").
+  double min_planarity = 0.3;
 };
 
 // "" if valid, else one line per violated constraint: "<field> = <value>. Violated
@@ -112,17 +115,18 @@ enum class RobustKernel { kNone, kHuber, kCauchy, kGemanMcClure, kTukey };
 struct IcpConfig {
   IcpMetric metric = IcpMetric::kPointToPlane;
   RobustKernel kernel = RobustKernel::kGemanMcClure;
-  // [m] scale s of the kernel. 0.1 m: residuals of a right match are the range noise
-  // (≈2 cm for the HDL-32E) plus the voxel's flattening (a few cm), and GM down-weights a
-  // residual of 0.1 m to a quarter, of 0.3 m to 1 %.
-  double kernel_scale = 0.1;
+  // [m] scale s of the kernel (its final value with adaptive_scale). 0.05 m: residuals
+  // of a right match are the range noise (≈2 cm for the HDL-32E) plus the voxel
+  // centroid's offset from the surface (a few cm); GM down-weights a residual of 0.05 m to
+  // a quarter, of 0.15 m to 1 %. Chosen over 0.1 and 0.2 on the simulated pairs.
+  double kernel_scale = 0.05;
   // Adaptive scale (0 = off, the scale is kernel_scale throughout): the first iteration
   // uses max_correspondence_distance, each next one adaptive_scale · 1.4826 · median|r| of
   // the previous residuals, clamped to [kernel_scale, max_correspondence_distance]. A
   // redescending kernel (Geman–McClure, Tukey) at its final scale from the start rejects
   // the right matches of a guess that is decimetres off (tests/mapping/icp_test.cpp,
   // outliers); annealing lets it act like least squares first and reject outliers at the
-  // end. Convergence also waits for the scale to settle (< 1 % change).
+  // end. Convergence also waits for the scale to settle (< 2 % change).
   double adaptive_scale = 3.0;
   // [m] a source point farther than this from its nearest target point has no
   // correspondence. Must cover the initial guess's error: odometry between keyframes is
@@ -130,8 +134,10 @@ struct IcpConfig {
   double max_correspondence_distance = 1.0;
   int max_iterations = 50;
   // Converged when an update moves the pose by less than both (translation [m] and
-  // rotation [rad]); 1e-4 rad = 0.006°, 1e-4 m = 0.1 mm: far below the noise of the result.
-  double translation_tolerance = 1e-4;
+  // rotation [rad]) and the adaptive scale has settled (< 2 % change). 0.5 mm and 1e-4 rad
+  // (0.006°): IRLS converges linearly, and on the HDL-32E pair the steps after the first
+  // one under 0.5 mm add up to about 1 mm while taking half of the iterations.
+  double translation_tolerance = 5e-4;
   double rotation_tolerance = 1e-4;
   // Fewer correspondences than this in an iteration: kTooFewCorrespondences. Also the
   // least number of points either cloud must have (kTooFewPoints).
@@ -168,8 +174,10 @@ struct IcpResult {
   std::string message;  // why it stopped, with the figures (human-readable)
   int iterations = 0;   // Gauss–Newton updates made
   // At the final estimate: the share of source points (after downsampling) with a target
-  // point within max_correspondence_distance, and the RMS residual of those inliers
-  // (point-to-plane distance or point-to-point distance, as the metric) [m].
+  // point within max_correspondence_distance (as Open3D's fitness); the correspondences
+  // used (point-to-plane: those whose target point has a normal) and their RMS residual
+  // (point-to-plane distance or point-to-point distance, as the metric; Open3D's
+  // inlier_rmse is always the point distance) [m], unweighted.
   double fitness = 0.0;
   double inlier_rmse = 0.0;
   size_t correspondences = 0;

@@ -375,8 +375,10 @@ TEST(Icp, InformationIsTheRightPerturbationHessianOverTheResidualVariance) {
   EXPECT_LT((r.information - expected).norm(), 1e-5 * expected.norm());
 }
 
-// The real HDL-32E pair (koide3/fast_gicp data) from the identity: within 1 cm / 0.1° of
-// small_gicp's refined T_target_source, which independent methods reach within ≈7 mm.
+// The real HDL-32E pair (koide3/fast_gicp data) from the identity: within 1 cm / 0.25° of
+// small_gicp's refined T_target_source. Independent methods reach its translation within
+// ≈7 mm; its rotation is less sharp (relative.txt differs from it by 0.22°, and on the same
+// clouds Open3D lands 0.11° from it, PCL ICP 0.23°, PCL GICP 0.32°: docs/mapping-icp.md).
 Eigen::Isometry3d ReadMatrix(const std::string& path) {
   std::ifstream in(path);
   Eigen::Matrix4d m;
@@ -395,7 +397,7 @@ TEST(IcpRealData, Hdl32ePairMatchesTheReference) {
   const IcpResult r = Align(target, source, Eigen::Isometry3d::Identity());
   ASSERT_TRUE(r.converged) << r.message;
   EXPECT_LT(TranslationError(r.t_target_source, reference), 0.01) << r.message;
-  EXPECT_LT(RotationErrorDeg(r.t_target_source, reference), 0.1) << r.message;
+  EXPECT_LT(RotationErrorDeg(r.t_target_source, reference), 0.25) << r.message;
 }
 
 }  // namespace
