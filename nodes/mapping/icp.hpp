@@ -4,7 +4,7 @@
 // links consecutive keyframes by ICP with the odometry as the initial guess, and closes
 // loops by ICP between keyframes that revisit a region (docs/mapping-icp.md).
 //
-// Point-to-plane ICP (Chen & Medioni 1991; the linearisation of Low 2004) with a robust
+// Point-to-plane ICP (Chen & Medioni 1992; the linearisation of Low 2004) with a robust
 // kernel applied by iteratively reweighted least squares, or point-to-point ICP (Besl &
 // McKay 1992) as an option. The target is prepared once — voxel-downsampled, indexed by a
 // KD-tree (nanoflann), normals by PCA of its k nearest neighbours — and can be registered
