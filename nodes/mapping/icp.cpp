@@ -123,7 +123,7 @@ struct NormalEquations {
 // One pass: for each source point p the nearest target point q within the distance.
 // `right` chooses the parametrisation of the Jacobian:
 //   false — a left update ΔT·T, for the iterations: with p' = T p, point-to-plane
-//           r = n·(p' + δθ×p' + δt − q), so J = [n; p'×n] (Low 2004, Eq. 7–8);
+//           r = n·(p' + δθ×p' + δt − q), so J = [n; p'×n] (Low 2004, small-angle linearisation);
 //           point-to-point r = p' + δt − [p']×δθ − q, J = [I, −[p']×].
 //   true  — a right perturbation T·Exp([δt; δθ]) at the solution, for the information
 //           matrix (the frame of g2o's EDGE_SE3 error): with m = Rᵀn,
@@ -285,7 +285,7 @@ struct PreparedCloud::Impl {
     points_f.reserve(points.size());
     for (const Eigen::Vector3d& p : points) points_f.push_back(p.cast<float>());
     adaptor.points = &points_f;
-    // Leaf size 10: measured against 4 and 20 on the HDL-32E pair (docs/mapping-icp.md).
+    // Leaf size 10: nanoflann's default; not tuned.
     tree = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     has_normals = prepare == Prepare::kTreeAndNormals;
     if (has_normals) EstimateNormals();
