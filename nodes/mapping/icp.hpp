@@ -45,8 +45,8 @@ struct CloudConfig {
   // A neighbourhood is elongated, and its normal ill-defined about its long axis, when the
   // middle eigenvalue of the covariance is below this share of the largest: a pole, an
   // edge, or the near-field ground where the neighbours all lie on one scan ring. 0.3
-  // (rather than 0.01 or 0.1) halved the error on the simulated pairs and on the HDL-32E
-  // pair (docs/mapping-icp.md, "Tuning").
+  // (rather than 0.01 or 0.1) about halved the mean error on the simulated pairs
+  // (docs/mapping-icp.md, "Tuning").
   double min_planarity = 0.3;
 };
 
