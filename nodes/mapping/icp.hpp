@@ -4,7 +4,7 @@
 // links consecutive keyframes by ICP with the odometry as the initial guess, and closes
 // loops by ICP between keyframes that revisit a region (docs/mapping-icp.md).
 //
-// Point-to-plane ICP (Chen & Medioni 1991; the linearisation of Low 2004) with a robust
+// Point-to-plane ICP (Chen & Medioni 1992; the linearisation of Low 2004) with a robust
 // kernel applied by iteratively reweighted least squares, or point-to-point ICP (Besl &
 // McKay 1992) as an option. The target is prepared once — voxel-downsampled, indexed by a
 // KD-tree (nanoflann), normals by PCA of its k nearest neighbours — and can be registered
@@ -42,17 +42,25 @@ struct CloudConfig {
   // with fewer than 3 neighbours left (or a degenerate, linear neighbourhood) has no normal
   // and is not used by point-to-plane ICP.
   double normal_radius = 1.0;
-  // A neighbourhood is linear, and its normal undefined, when the middle eigenvalue of the
-  // covariance is below this share of the largest (a pole, a single scan line).
-  double min_planarity = 0.01;
+  // A neighbourhood is elongated, and its normal ill-defined about its long axis, when the
+  // middle eigenvalue of the covariance is below this share of the largest: a pole, an
+  // edge, or the near-field ground where the neighbours all lie on one scan ring. 0.3
+  // (rather than 0.01 or 0.1) about halved the mean error on the simulated pairs
+  // (docs/mapping-icp.md, "Tuning").
+  double min_planarity = 0.3;
 };
 
 // "" if valid, else one line per violated constraint: "<field> = <value>. Violated
 // constraint: <constraint>".
 std::string Validate(const CloudConfig& config);
 
-// A cloud ready for registration: its downsampled points, a KD-tree over them and,
-// if asked for, their normals. Build it once per keyframe and register it against many
+// What PreparedCloud builds: a source needs only its points; a target needs the KD-tree,
+// and its normals for point-to-plane. A keyframe that serves as both (loop closure) is
+// prepared as kTreeAndNormals once.
+enum class Prepare { kPointsOnly, kTree, kTreeAndNormals };
+
+// A cloud ready for registration: its downsampled points and, as asked for, a KD-tree
+// over them and their normals. Build it once per keyframe and register it against many
 // sources. Thread-compatible: const methods may be called from several threads at once
 // (Align on the same target from several threads is safe). Movable, not copyable.
 class PreparedCloud {
@@ -61,10 +69,10 @@ class PreparedCloud {
   // Throws std::invalid_argument with Validate's message if `config` is invalid. Points
   // with a NaN or infinite coordinate are skipped and counted (non_finite()).
   PreparedCloud(std::span<const Eigen::Vector3f> points, const CloudConfig& config,
-                bool with_normals = true);
+                Prepare prepare = Prepare::kTreeAndNormals);
   // The same from message points (x, y, z; other fields ignored).
   PreparedCloud(std::span<const msgs::Point> points, const CloudConfig& config,
-                bool with_normals = true);
+                Prepare prepare = Prepare::kTreeAndNormals);
   ~PreparedCloud();
   PreparedCloud(PreparedCloud&&) noexcept;
   PreparedCloud& operator=(PreparedCloud&&) noexcept;
@@ -75,12 +83,14 @@ class PreparedCloud {
   // One per point when built with normals (unit; zero where undefined), else empty.
   const std::vector<Eigen::Vector3d>& normals() const;
   bool has_normals() const;
+  bool has_tree() const;
   size_t valid_normals() const;  // normals that are not zero
   size_t input_size() const;     // points given, including non-finite ones
   size_t non_finite() const;     // points skipped for a NaN or infinite coordinate
   const CloudConfig& config() const;
 
-  // The nearest point to `query` within `max_distance` [m]: its index, or -1 if none.
+  // The nearest point to `query` within `max_distance` [m]: its index, or -1 if none (or
+  // if the cloud was prepared without a tree).
   // `squared_distance` (may be null) receives its squared distance.
   long Nearest(const Eigen::Vector3d& query, double max_distance,
                double* squared_distance = nullptr) const;
@@ -105,17 +115,18 @@ enum class IcpKernel { kNone, kHuber, kCauchy, kGemanMcClure, kTukey };
 struct IcpConfig {
   IcpMetric metric = IcpMetric::kPointToPlane;
   IcpKernel kernel = IcpKernel::kGemanMcClure;
-  // [m] scale s of the kernel. 0.1 m: residuals of a right match are the range noise
-  // (≈2 cm for the HDL-32E) plus the voxel's flattening (a few cm), and GM down-weights a
-  // residual of 0.1 m to a quarter, of 0.3 m to 1 %.
-  double kernel_scale = 0.1;
+  // [m] scale s of the kernel (its final value with adaptive_scale). 0.05 m: residuals
+  // of a right match are the range noise (≈2 cm for the HDL-32E) plus the voxel
+  // centroid's offset from the surface (a few cm); GM down-weights a residual of 0.05 m to
+  // a quarter, of 0.15 m to 1 %. Chosen over 0.1 and 0.2 on the simulated pairs.
+  double kernel_scale = 0.05;
   // Adaptive scale (0 = off, the scale is kernel_scale throughout): the first iteration
   // uses max_correspondence_distance, each next one adaptive_scale · 1.4826 · median|r| of
   // the previous residuals, clamped to [kernel_scale, max_correspondence_distance]. A
   // redescending kernel (Geman–McClure, Tukey) at its final scale from the start rejects
   // the right matches of a guess that is decimetres off (tests/mapping/icp_test.cpp,
   // outliers); annealing lets it act like least squares first and reject outliers at the
-  // end. Convergence also waits for the scale to settle (< 1 % change).
+  // end. Convergence also waits for the scale to settle (< 2 % change).
   double adaptive_scale = 3.0;
   // [m] a source point farther than this from its nearest target point has no
   // correspondence. Must cover the initial guess's error: odometry between keyframes is
@@ -123,8 +134,10 @@ struct IcpConfig {
   double max_correspondence_distance = 1.0;
   int max_iterations = 50;
   // Converged when an update moves the pose by less than both (translation [m] and
-  // rotation [rad]); 1e-4 rad = 0.006°, 1e-4 m = 0.1 mm: far below the noise of the result.
-  double translation_tolerance = 1e-4;
+  // rotation [rad]) and the adaptive scale has settled (< 2 % change). 0.5 mm and 1e-4 rad
+  // (0.006°): IRLS converges linearly, and on the HDL-32E pair the steps after the first
+  // one under 0.5 mm add up to about 1 mm while taking half of the iterations.
+  double translation_tolerance = 5e-4;
   double rotation_tolerance = 1e-4;
   // Fewer correspondences than this in an iteration: kTooFewCorrespondences. Also the
   // least number of points either cloud must have (kTooFewPoints).
@@ -161,8 +174,10 @@ struct IcpResult {
   std::string message;  // why it stopped, with the figures (human-readable)
   int iterations = 0;   // Gauss–Newton updates made
   // At the final estimate: the share of source points (after downsampling) with a target
-  // point within max_correspondence_distance, and the RMS residual of those inliers
-  // (point-to-plane distance or point-to-point distance, as the metric) [m].
+  // point within max_correspondence_distance (as Open3D's fitness); the correspondences
+  // used (point-to-plane: those whose target point has a normal) and their RMS residual
+  // (point-to-plane distance or point-to-point distance, as the metric; Open3D's
+  // inlier_rmse is always the point distance) [m], unweighted.
   double fitness = 0.0;
   double inlier_rmse = 0.0;
   size_t correspondences = 0;
@@ -182,7 +197,8 @@ struct IcpResult {
 };
 
 // Registers `source` to `target` from `initial_guess` (T_target_source, e.g. from
-// odometry). Point-to-plane needs a target prepared with normals; the source needs none.
+// odometry). The target needs a tree, and normals for point-to-plane (else
+// kInvalidConfig); the source only its points.
 // Never throws for bad data: failures are a result with converged = false and a status.
 IcpResult Align(const PreparedCloud& target, const PreparedCloud& source,
                 const Eigen::Isometry3d& initial_guess, const IcpConfig& config = {});

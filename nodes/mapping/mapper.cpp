@@ -164,7 +164,7 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
   const int id = static_cast<int>(index);
 
   auto t0 = Clock::now();
-  PreparedCloud prepared(cloud, config_.icp_edges.cloud, /*with_normals=*/true);
+  PreparedCloud prepared(cloud, config_.icp_edges.cloud, Prepare::kTreeAndNormals);
   Eigen::Isometry3d estimate = odom_sensor;  // the first keyframe: map frame = odometry frame
   double travelled = 0;
   if (index > 0) {
@@ -238,8 +238,8 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
   const auto& keyframes = s.map.keyframes();
   const Eigen::Isometry3d query_pose = s.graph.Estimate(static_cast<int>(query));
   const std::vector<msgs::Point>& query_cloud = keyframes[query].cloud;
-  PreparedCloud source_coarse(query_cloud, config_.loops.coarse_cloud, false);
-  PreparedCloud source_fine(query_cloud, config_.icp_edges.cloud, false);
+  PreparedCloud source_coarse(query_cloud, config_.loops.coarse_cloud, Prepare::kPointsOnly);
+  PreparedCloud source_fine(query_cloud, config_.icp_edges.cloud, Prepare::kPointsOnly);
   for (uint32_t c : candidates) {
     // The submap around the candidate, in the candidate's frame at the current estimates.
     const Eigen::Isometry3d candidate_pose = s.graph.Estimate(static_cast<int>(c));
@@ -261,13 +261,13 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     }
     const Eigen::Isometry3d guess = Normalized(to_candidate * query_pose);
     // Sec. 5.3: verified by ICP, coarse then fine, from the current estimate.
-    const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, true);
+    const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, Prepare::kTreeAndNormals);
     const IcpResult coarse = Align(target_coarse, source_coarse, guess, config_.loops.coarse_icp);
     if (coarse.status != IcpStatus::kConverged && coarse.status != IcpStatus::kMaxIterations) {
       ++stats_.loops_rejected;
       continue;
     }
-    const PreparedCloud target_fine(submap, config_.icp_edges.cloud, true);
+    const PreparedCloud target_fine(submap, config_.icp_edges.cloud, Prepare::kTreeAndNormals);
     const IcpResult fine =
         Align(target_fine, source_fine, coarse.t_target_source, config_.loops.fine_icp);
     const double correction = (guess.inverse() * fine.t_target_source).translation().norm();
