@@ -66,6 +66,28 @@ void AppendPrefixed(std::ostringstream& out, const std::string& prefix, const st
   }
 }
 
+// The clouds of keyframes [first, last] in the frame of keyframe `frame`, at the graph's
+// current estimates.
+std::vector<msgs::Point> Submap(const PoseGraph3D& graph,
+                                const std::vector<MapBuilder::Keyframe>& keyframes, int first,
+                                int last, int frame) {
+  std::vector<msgs::Point> out;
+  const Eigen::Isometry3d to_frame = graph.Estimate(frame).inverse();
+  for (int k = std::max(0, first); k <= last; ++k) {
+    const Eigen::Isometry3d t = to_frame * graph.Estimate(k);
+    const Eigen::Matrix3f r = t.rotation().cast<float>();
+    const Eigen::Vector3f o = t.translation().cast<float>();
+    for (msgs::Point p : keyframes[size_t(k)].cloud) {
+      const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z) + o;
+      p.x = q.x();
+      p.y = q.y();
+      p.z = q.z();
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 MapperConfig::MapperConfig() {
@@ -101,6 +123,8 @@ std::string Validate(const MapperConfig& c) {
   if (!(e.min_fitness >= 0 && e.min_fitness <= 1))
     AddViolation(out, "icp_edges.min_fitness", e.min_fitness, "0 <= min_fitness <= 1");
   if (!(e.max_rmse > 0)) AddViolation(out, "icp_edges.max_rmse", e.max_rmse, "max_rmse > 0");
+  if (e.submap_keyframes < 1)
+    AddViolation(out, "icp_edges.submap_keyframes", e.submap_keyframes, "submap_keyframes >= 1");
   if (!(e.effective_correspondences > 0))
     AddViolation(out, "icp_edges.effective_correspondences", e.effective_correspondences, "> 0");
   const auto& l = c.loops;
@@ -127,7 +151,6 @@ struct Mapper::State {
   std::vector<KeyframePlace> places;
   std::vector<int64_t> stamps;
   std::vector<Eigen::Isometry3d> odometry;  // the keyframes' odometry poses
-  PreparedCloud previous;                   // the last keyframe, ready as an ICP target
   Eigen::Isometry3d last_odometry = Eigen::Isometry3d::Identity();
   bool has_input = false;
   int edges_since_optimize = 0;
@@ -164,7 +187,7 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
   const int id = static_cast<int>(index);
 
   auto t0 = Clock::now();
-  PreparedCloud prepared(cloud, config_.icp_edges.cloud, Prepare::kTreeAndNormals);
+  PreparedCloud prepared(cloud, config_.icp_edges.cloud, Prepare::kPointsOnly);
   Eigen::Isometry3d estimate = odom_sensor;  // the first keyframe: map frame = odometry frame
   double travelled = 0;
   if (index > 0) {
@@ -174,7 +197,13 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
     Eigen::Isometry3d delta = odom_delta;
     if (config_.use_icp) {
       // Sec. 5.2: ICP between consecutive keyframes, the odometry as the initial guess.
-      const IcpResult r = Align(s.previous, prepared, odom_delta, config_.icp_edges.icp);
+      // Against a local map of the last keyframes (in the previous one's frame): denser and
+      // wider than one scan, so that the ring pattern of a single revolution does not bias
+      // the match (docs/mapping.md).
+      const PreparedCloud target(Submap(s.graph, s.map.keyframes(),
+                                        id - config_.icp_edges.submap_keyframes, id - 1, id - 1),
+                                 config_.icp_edges.cloud, Prepare::kTreeAndNormals);
+      const IcpResult r = Align(target, prepared, odom_delta, config_.icp_edges.icp);
       step.icp_status = r.status;
       const bool usable =
           (r.status == IcpStatus::kConverged || r.status == IcpStatus::kMaxIterations) &&
@@ -205,7 +234,6 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
   s.places.push_back({estimate.translation(), travelled});
   s.stamps.push_back(stamp_ns);
   s.odometry.push_back(odom_sensor);
-  s.previous = std::move(prepared);
   ++stats_.keyframes;
 
   t0 = Clock::now();
@@ -242,23 +270,10 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
   PreparedCloud source_fine(query_cloud, config_.icp_edges.cloud, Prepare::kPointsOnly);
   for (uint32_t c : candidates) {
     // The submap around the candidate, in the candidate's frame at the current estimates.
-    const Eigen::Isometry3d candidate_pose = s.graph.Estimate(static_cast<int>(c));
-    const Eigen::Isometry3d to_candidate = candidate_pose.inverse();
-    std::vector<msgs::Point> submap;
+    const Eigen::Isometry3d to_candidate = s.graph.Estimate(static_cast<int>(c)).inverse();
     const int n = config_.loops.submap_neighbours;
-    for (int k = std::max<int>(0, int(c) - n); k <= std::min<int>(int(query) - 1, int(c) + n);
-         ++k) {
-      const Eigen::Isometry3d t = to_candidate * s.graph.Estimate(k);
-      const Eigen::Matrix3f r = t.rotation().cast<float>();
-      const Eigen::Vector3f o = t.translation().cast<float>();
-      for (msgs::Point p : keyframes[size_t(k)].cloud) {
-        const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z) + o;
-        p.x = q.x();
-        p.y = q.y();
-        p.z = q.z();
-        submap.push_back(p);
-      }
-    }
+    const std::vector<msgs::Point> submap =
+        Submap(s.graph, keyframes, int(c) - n, std::min<int>(int(query) - 1, int(c) + n), int(c));
     const Eigen::Isometry3d guess = Normalized(to_candidate * query_pose);
     // Sec. 5.3: verified by ICP, coarse then fine, from the current estimate.
     const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, Prepare::kTreeAndNormals);

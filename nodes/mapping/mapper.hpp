@@ -45,6 +45,8 @@ struct IcpEdgeConfig {
   // hundreds of times too confident. It is rescaled to this many effective
   // correspondences (its shape — the weak directions — is kept).
   double effective_correspondences = 100.0;
+  // The target is a local map of this many last keyframes [count] (1 = scan to scan).
+  int submap_keyframes = 5;
 };
 
 struct LoopClosureConfig {
