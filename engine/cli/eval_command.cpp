@@ -47,11 +47,12 @@ json PoseJson(const Eigen::Isometry3d& t) {
 }
 
 fs::path FindMap(const fs::path& run) {
-  for (const char* name : {"map.pcd", "map.ply", "map_tiles"})
+  // map/map.pcd is where mapping.mapper writes it.
+  for (const char* name : {"map.pcd", "map.ply", "map/map.pcd", "map/map.ply", "map_tiles"})
     if (fs::exists(run / name)) return run / name;
   throw InputError(run.string() +
-                   ": no map (looked for map.pcd, map.ply, map_tiles/); pass --map FILE|DIR "
-                   "or --no-map");
+                   ": no map (looked for map.pcd, map.ply, map/map.pcd, map/map.ply, "
+                   "map_tiles/); pass --map FILE|DIR or --no-map");
 }
 
 // The scenario named in summary.json: as written (relative to where the simulator ran,
@@ -190,6 +191,12 @@ int Evaluate(const EvalArgs& args) {
     }
     if (map.points.empty())
       throw InputError(map_path.string() + ": the map has no (finite) points");
+    // The map is in the estimate's frame: --align moves it with the trajectory.
+    if (*alignment != Alignment::kNone) {
+      const Eigen::Isometry3f t = tr.alignment_transform.cast<float>();
+      for (auto& p : map.points) p = t * p;
+      inputs["map_aligned"] = true;
+    }
     json files = json::array();
     for (const auto& f : map.files) files.push_back(fs::absolute(f).string());
     inputs["map"] = fs::absolute(map_path).string();

@@ -1,2 +1,2 @@
-navgraph_add_test(map_builder_test map_builder_test.cpp
+navgraph_add_test(mapping_map_builder_test map_builder_test.cpp
   LIBS navgraph::mapping_map navgraph::io)
