@@ -1,7 +1,7 @@
-add_executable(navgraph main.cpp sim_command.cpp train_svm_command.cpp)
+add_executable(navgraph main.cpp sim_command.cpp train_svm_command.cpp optimize_command.cpp)
 target_link_libraries(navgraph PRIVATE navgraph::engine navgraph::log navgraph::nodes navgraph::sim_core CLI11::CLI11
   navgraph::perception_frontend navgraph::perception_dataset navgraph::perception_classifier
-  nlohmann_json::nlohmann_json)
+  navgraph::mapping_pose_graph nlohmann_json::nlohmann_json)
 target_compile_definitions(navgraph PRIVATE NAVGRAPH_VERSION="${PROJECT_VERSION}")
 navgraph_set_target_properties(navgraph)
 # The binary sits at the top of the build tree: build/navgraph.

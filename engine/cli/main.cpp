@@ -26,6 +26,7 @@
 #include "navgraph/log/mcap.hpp"
 #include "navgraph/log/player.hpp"
 #include "navgraph/log/recorder.hpp"
+#include "optimize_command.hpp"
 #include "register_all.hpp"
 #include "sim_command.hpp"
 #include "train_svm_command.hpp"
@@ -511,6 +512,9 @@ int main(int argc, char** argv) {
   train_svm->add_option("--seed", svm_args.seed, "Seed of the subsample and the folds");
   train_svm->add_flag("-q,--quiet", svm_args.quiet, "No progress");
 
+  navgraph::cli::OptimizeArgs optimize_args;
+  auto* optimize = navgraph::cli::AddOptimizeCommand(app, &optimize_args);
+
   auto* info = app.add_subcommand("info", "Describe an MCAP log: topics, counts, rates, duration");
   info->add_option("log", log_file, "MCAP file")->required();
 
@@ -545,6 +549,7 @@ int main(int argc, char** argv) {
     return navgraph::cli::RunSim(sim_args, &g_stop_requested);
   }
   if (*train_svm) return navgraph::cli::RunTrainSvm(svm_args);
+  if (*optimize) return navgraph::cli::RunOptimize(optimize_args);
 
   if (*validate) {
     const auto options = MakeLoadOptions(sets, out_dir);

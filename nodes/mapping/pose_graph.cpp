@@ -133,6 +133,7 @@ struct PoseGraph<Space>::Cache {
   };
   std::vector<EdgeSlots> edge_slots;
   std::vector<State> z_inv;  // Z⁻¹ per edge
+  FillOrdering ordering = FillOrdering::kAmd;
   internal::SparseCholesky cholesky;
 };
 
@@ -435,8 +436,10 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   }
 
   // The structure: free variables, pattern, scatter map, symbolic analysis (once).
+  if (cache_ && cache_->ordering != options.ordering) cache_.reset();
   summary.symbolic_reused = cache_ != nullptr;
   if (!cache_) {
+    const auto setup_start = Clock::now();
     auto cache = std::make_unique<Cache>();
     constexpr int D = kDof;
     bool any_fixed = false;
@@ -493,8 +496,15 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       for (int c = 0; c < D; ++c) s.off[c] = col_ptr[j * D + c] + pos * D;
       s.a_above = s.va < s.vb;
     }
-    if (n > 0) cache->cholesky.SetPattern(n, col_ptr, rows);
+    cache->ordering = options.ordering;
+    if (n > 0) {
+      using internal::Ordering;
+      const Ordering ordering[] = {Ordering::kAmd, Ordering::kMetis, Ordering::kNesdis,
+                                   Ordering::kCholmodDefault};
+      cache->cholesky.SetPattern(n, col_ptr, rows, ordering[static_cast<int>(options.ordering)]);
+    }
     cache_ = std::move(cache);
+    summary.setup_seconds = Since(setup_start);
   }
   if (cache_->num_free == 0 || edges_.empty()) {
     return finish(Termination::kNothingToOptimize,
@@ -648,6 +658,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   for (size_t i = 0; i < vertices_.size(); ++i) vertices_[i].state = x[i];
   summary.final_chi2 = chi2;
   summary.final_robust_cost = cost;
+  summary.factor_nonzeros = cache_->cholesky.FactorNonzeros();
   return finish(termination, message);
 }
 

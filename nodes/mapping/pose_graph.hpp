@@ -41,6 +41,14 @@ struct RobustKernel {
 
 enum class Method { kGaussNewton, kLevenbergMarquardt };
 
+// The fill-reducing ordering of CHOLMOD's symbolic analysis (done once per structure).
+enum class FillOrdering {
+  kAmd,            // approximate minimum degree
+  kMetis,          // METIS nested dissection (Debian's CHOLMOD is built with it)
+  kNesdis,         // CHOLMOD's own nested dissection (METIS-based)
+  kCholmodChoice,  // CHOLMOD's default: AMD, then METIS/NESDIS if AMD fills much
+};
+
 // Options of PoseGraph*::Optimize. The defaults reach the best known χ² of the
 // standard benchmarks (docs/mapping-pose-graph.md).
 struct OptimizerOptions {
@@ -60,6 +68,7 @@ struct OptimizerOptions {
   // GN: when a step raises the cost, retry it halved, at most this many times
   // (0 = pure Gauss-Newton, every step taken).
   int max_step_halvings = 0;
+  FillOrdering ordering = FillOrdering::kAmd;
   // Keep the per-iteration records in Summary::per_iteration.
   bool record_iterations = true;
 
@@ -101,6 +110,8 @@ struct Summary {
   double final_robust_cost = 0.0;
   double seconds = 0.0;                // wall time of Optimize
   double linear_solver_seconds = 0.0;  // factorisation + solve
+  double setup_seconds = 0.0;          // pattern, scatter map and symbolic analysis (0 if reused)
+  double factor_nonzeros = 0.0;        // nonzeros of the Cholesky factor L (fill)
   int factorizations = 0;
   bool symbolic_reused = false;  // the structure was unchanged since the last Optimize
   Termination termination = Termination::kMaxIterations;
