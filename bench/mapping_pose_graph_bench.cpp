@@ -35,6 +35,8 @@ namespace mp = navgraph::mapping;
 
 bool g_verbose = false;  // per-iteration traces of our optimiser on stderr
 mp::FillOrdering g_ordering = mp::FillOrdering::kAmd;
+int g_doublings = -1;      // -1: the default
+double g_tolerance = 0.0;  // 0: the default
 
 struct Reference {
   const char* file;
@@ -116,7 +118,18 @@ struct CeresRun {
   double chi2 = 0.0;
   double seconds = 0.0;
   std::string termination;
+  double seconds_to_reference = -1.0;  // first iteration with χ² ≤ reference·(1 + 1e-6)
 };
+
+double g_reference = 0.0;  // the best known χ² of the file being measured
+
+// Ceres's cost is ½|r|² of the same residual: χ² = 2·cost.
+double CeresSecondsToReference(const ceres::Solver::Summary& s) {
+  for (const auto& it : s.iterations) {
+    if (2.0 * it.cost <= g_reference * (1.0 + 1e-6)) return it.cumulative_time_in_seconds;
+  }
+  return -1.0;
+}
 
 ceres::Solver::Options CeresOptions(double max_seconds) {
   ceres::Solver::Options o;
@@ -166,7 +179,8 @@ CeresRun RunCeres(mp::PoseGraph2D g, double max_seconds) {
     g.SetEstimate(g.vertices()[i].id, mp::Pose2{x[i][0], x[i][1], x[i][2]});
   }
   return {static_cast<int>(summary.iterations.size()) - 1, g.Chi2(), summary.total_time_in_seconds,
-          ceres::TerminationTypeToString(summary.termination_type)};
+          ceres::TerminationTypeToString(summary.termination_type),
+          CeresSecondsToReference(summary)};
 }
 
 CeresRun RunCeres(mp::PoseGraph3D g, double max_seconds) {
@@ -207,7 +221,8 @@ CeresRun RunCeres(mp::PoseGraph3D g, double max_seconds) {
     g.SetEstimate(g.vertices()[i].id, p);
   }
   return {static_cast<int>(summary.iterations.size()) - 1, g.Chi2(), summary.total_time_in_seconds,
-          ceres::TerminationTypeToString(summary.termination_type)};
+          ceres::TerminationTypeToString(summary.termination_type),
+          CeresSecondsToReference(summary)};
 }
 
 // ---- the table ---------------------------------------------------------------------
@@ -218,6 +233,7 @@ struct Row {
   std::string method, termination;
   int iterations = 0;
   double chi2 = 0, seconds = 0;
+  double seconds_to_reference = -1.0;
   CeresRun ceres;
   bool has_ceres = false;
   int ceres_runs = 0;
@@ -247,11 +263,17 @@ Row Measure(const std::string& name, const Graph& original, const mp::OptimizerO
   row.vertices = original.NumVertices();
   row.edges = original.NumEdges();
   row.method = options.method == mp::Method::kGaussNewton ? "GN" : "LM";
-  std::vector<double> times;
+  std::vector<double> times, to_reference;
   for (int k = 0; k < runs; ++k) {
     Graph g = original;  // a fresh copy: the symbolic analysis is part of the time
     const mp::Summary s = g.Optimize(options);
     times.push_back(s.seconds);
+    for (const auto& it : s.per_iteration) {
+      if (it.chi2 <= g_reference * (1.0 + 1e-6)) {
+        to_reference.push_back(it.seconds);
+        break;
+      }
+    }
     row.iterations = s.iterations;
     row.chi2 = s.final_chi2;
     row.termination = mp::ToString(s.termination);
@@ -268,13 +290,16 @@ Row Measure(const std::string& name, const Graph& original, const mp::OptimizerO
     }
   }
   row.seconds = Median(times);
+  if (to_reference.size() == times.size()) row.seconds_to_reference = Median(to_reference);
   if (ceres) {
-    std::vector<double> ct;
+    std::vector<double> ct, cr;
     for (int k = 0; k < ceres_runs; ++k) {
       row.ceres = RunCeres(original, ceres_max_seconds);
       ct.push_back(row.ceres.seconds);
+      if (row.ceres.seconds_to_reference >= 0) cr.push_back(row.ceres.seconds_to_reference);
     }
     row.ceres.seconds = Median(ct);
+    row.ceres.seconds_to_reference = cr.size() == ct.size() ? Median(cr) : -1.0;
     row.has_ceres = true;
     row.ceres_runs = ceres_runs;
   }
@@ -307,6 +332,10 @@ int main(int argc, char** argv) {
                    : o == "nesdis"  ? mp::FillOrdering::kNesdis
                    : o == "cholmod" ? mp::FillOrdering::kCholmodChoice
                                     : mp::FillOrdering::kAmd;
+    } else if (a == "--doublings" && i + 1 < argc) {
+      g_doublings = std::atoi(argv[++i]);
+    } else if (a == "--tolerance" && i + 1 < argc) {
+      g_tolerance = std::atof(argv[++i]);
     } else if (a == "--verbose") {
       g_verbose = true;
     } else if (a == "--no-ceres") {
@@ -334,10 +363,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", e.what());
       return 1;
     }
+    g_reference = ref != std::end(kReferences) ? ref->chi2 : 0.0;
     mp::OptimizerOptions options;
     if (method == "gn") options.method = mp::Method::kGaussNewton;
     if (method == "lm") options.method = mp::Method::kLevenbergMarquardt;
     options.ordering = g_ordering;
+    if (g_doublings >= 0) options.max_step_doublings = g_doublings;
+    if (g_tolerance > 0) options.relative_chi2_tolerance = g_tolerance;
     // Ceres on torus3D takes tens of seconds a run: fewer runs there.
     const int ceres_runs = name == "torus3D" ? std::min(runs, 1) : std::min(runs, 3);
     Row row = f.dimension == 2
@@ -357,19 +389,28 @@ int main(int argc, char** argv) {
   }
 
   std::printf(
-      "| file | dim | V / E | ours | it | final χ² | rel. diff | time [s] | Ceres it | Ceres χ² | "
-      "rel. diff | Ceres time [s] | speed-up |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| file | dim | V / E | ours | it | final χ² | rel. diff | time [s] | to best [s] | Ceres it "
+      "| "
+      "Ceres χ² | rel. diff | Ceres time [s] | to best [s] | speed-up |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  auto when = [](double s) {
+    char buf[32];
+    if (s < 0) return std::string("—");
+    std::snprintf(buf, sizeof buf, "%.4f", s);
+    return std::string(buf);
+  };
   for (const auto& r : rows) {
-    std::printf("| %s | %dD | %d / %d | %s (%s) | %d | %.7g | %s | %.4f |", r.file.c_str(),
+    std::printf("| %s | %dD | %d / %d | %s (%s) | %d | %.7g | %s | %.4f | %s |", r.file.c_str(),
                 r.dimension, r.vertices, r.edges, r.method.c_str(), r.termination.c_str(),
-                r.iterations, r.chi2, RelText(r.chi2, r).c_str(), r.seconds);
+                r.iterations, r.chi2, RelText(r.chi2, r).c_str(), r.seconds,
+                when(r.seconds_to_reference).c_str());
     if (r.has_ceres) {
-      std::printf(" %d (%s) | %.7g | %s | %.4f%s | %.2f× |\n", r.ceres.iterations,
+      std::printf(" %d (%s) | %.7g | %s | %.4f%s | %s | %.2f× |\n", r.ceres.iterations,
                   r.ceres.termination.c_str(), r.ceres.chi2, RelText(r.ceres.chi2, r).c_str(),
-                  r.ceres.seconds, r.ceres_runs < 3 ? " (1 run)" : "", r.ceres.seconds / r.seconds);
+                  r.ceres.seconds, r.ceres_runs < 3 ? " (1 run)" : "",
+                  when(r.ceres.seconds_to_reference).c_str(), r.ceres.seconds / r.seconds);
     } else {
-      std::printf(" | | | | |\n");
+      std::printf(" | | | | | |\n");
     }
   }
   std::printf(

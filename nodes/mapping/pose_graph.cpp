@@ -73,6 +73,7 @@ std::string OptimizerOptions::Validate() const {
   if (!(max_lambda_factor > initial_lambda_factor) || !std::isfinite(max_lambda_factor))
     AddViolation(out, "max_lambda_factor", max_lambda_factor, "> initial_lambda_factor and finite");
   if (max_step_halvings < 0) AddViolation(out, "max_step_halvings", max_step_halvings, ">= 0");
+  if (max_step_doublings < 0) AddViolation(out, "max_step_doublings", max_step_doublings, ">= 0");
   return out.str();
 }
 
@@ -512,7 +513,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   }
 
   Solver<Space, PoseGraph, Cache> solver(*this, *cache_);
-  std::vector<State> x(vertices_.size()), trial, best;
+  std::vector<State> x(vertices_.size()), trial, probe, best;
   for (size_t i = 0; i < vertices_.size(); ++i) x[i] = vertices_[i].state;
   double chi2 = summary.initial_chi2, cost = summary.initial_robust_cost;
   Termination termination = Termination::kMaxIterations;
@@ -563,6 +564,21 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
         solver.Evaluate(trial, &trial_chi2, &trial_cost);
         if (!(trial_cost > cost) || h >= options.max_step_halvings) break;
         scale *= 0.5;
+      }
+      // Where GN converges only linearly (large residuals: the steps shrink by a constant
+      // ratio along one direction, torus3D), a longer step along Δ saves iterations;
+      // trying one costs an error evaluation, a small fraction of a factorisation.
+      if (scale == 1.0 && trial_cost < cost) {
+        for (int k = 0; k < options.max_step_doublings; ++k) {
+          double probe_chi2, probe_cost;
+          solver.Apply(x, 2.0 * scale, &probe);
+          solver.Evaluate(probe, &probe_chi2, &probe_cost);
+          if (!(probe_cost < trial_cost)) break;
+          scale *= 2.0;
+          trial.swap(probe);
+          trial_chi2 = probe_chi2;
+          trial_cost = probe_cost;
+        }
       }
       if (!std::isfinite(trial_cost)) {
         termination = Termination::kDiverged;
@@ -620,7 +636,9 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           x.swap(trial);
           chi2 = trial_chi2;
           cost = trial_cost;
-          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+          // Floored: a λ that underflows would take as long to grow back.
+          lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)),
+                            1e-12 * solver.max_diag());
           nu = 2.0;
           record(it, lambda, step, true);
           if (converged(previous, cost, step, &why)) {

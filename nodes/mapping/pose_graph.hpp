@@ -55,8 +55,10 @@ struct OptimizerOptions {
   Method method = Method::kGaussNewton;  // GN; LM for graphs far from their optimum
   int max_iterations = 100;              // outer iterations (LM: accepted or not)
   // Converged when the relative decrease of the (robust) cost of one iteration,
-  // (F_prev − F)/F_prev, falls below this (g2o's and Ceres's function tolerance).
-  double relative_chi2_tolerance = 1e-9;
+  // (F_prev − F)/F_prev, falls below this (g2o's and Ceres's function tolerance). 1e-7
+  // leaves F within 1e-6 of the optimum even where GN converges only linearly (rate
+  // up to ≈ 0.9); where it converges quadratically, far closer.
+  double relative_chi2_tolerance = 1e-7;
   // Converged when the largest component of the increment Δ [m, rad] falls below this.
   double step_tolerance = 1e-9;
   // Converged when the cost itself falls below this (a noise-free graph).
@@ -68,6 +70,10 @@ struct OptimizerOptions {
   // GN: when a step raises the cost, retry it halved, at most this many times
   // (0 = pure Gauss-Newton, every step taken).
   int max_step_halvings = 0;
+  // GN: after a step that lowers the cost, try it doubled, up to this many times, and
+  // keep the best (0 = off). Cheap (an error evaluation each) and it speeds up the
+  // linear convergence of large-residual graphs.
+  int max_step_doublings = 0;
   FillOrdering ordering = FillOrdering::kAmd;
   // Keep the per-iteration records in Summary::per_iteration.
   bool record_iterations = true;
