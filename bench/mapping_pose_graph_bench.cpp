@@ -34,7 +34,7 @@ namespace {
 namespace mp = navgraph::mapping;
 
 bool g_verbose = false;  // per-iteration traces of our optimiser on stderr
-mp::FillOrdering g_ordering = mp::FillOrdering::kAmd;
+mp::FillOrdering g_ordering = mp::FillOrdering::kBlockAmd;
 int g_doublings = -1;      // -1: the default
 double g_tolerance = 0.0;  // 0: the default
 
@@ -331,7 +331,8 @@ int main(int argc, char** argv) {
       g_ordering = o == "metis"     ? mp::FillOrdering::kMetis
                    : o == "nesdis"  ? mp::FillOrdering::kNesdis
                    : o == "cholmod" ? mp::FillOrdering::kCholmodChoice
-                                    : mp::FillOrdering::kAmd;
+                   : o == "amd"     ? mp::FillOrdering::kAmd
+                                    : mp::FillOrdering::kBlockAmd;
     } else if (a == "--doublings" && i + 1 < argc) {
       g_doublings = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {

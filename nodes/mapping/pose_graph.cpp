@@ -134,7 +134,7 @@ struct PoseGraph<Space>::Cache {
   };
   std::vector<EdgeSlots> edge_slots;
   std::vector<State> z_inv;  // Z⁻¹ per edge
-  FillOrdering ordering = FillOrdering::kAmd;
+  FillOrdering ordering = FillOrdering::kBlockAmd;
   internal::SparseCholesky cholesky;
 };
 
@@ -500,9 +500,9 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
     cache->ordering = options.ordering;
     if (n > 0) {
       using internal::Ordering;
-      const Ordering ordering[] = {Ordering::kAmd, Ordering::kMetis, Ordering::kNesdis,
-                                   Ordering::kCholmodDefault};
-      cache->cholesky.SetPattern(n, col_ptr, rows, ordering[static_cast<int>(options.ordering)]);
+      const Ordering ordering[] = {Ordering::kBlockAmd, Ordering::kAmd, Ordering::kMetis,
+                                   Ordering::kNesdis, Ordering::kCholmodDefault};
+      cache->cholesky.SetPattern(n, col_ptr, rows, ordering[static_cast<int>(options.ordering)], D);
     }
     cache_ = std::move(cache);
     summary.setup_seconds = Since(setup_start);

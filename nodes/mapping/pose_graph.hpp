@@ -43,7 +43,8 @@ enum class Method { kGaussNewton, kLevenbergMarquardt };
 
 // The fill-reducing ordering of CHOLMOD's symbolic analysis (done once per structure).
 enum class FillOrdering {
-  kAmd,            // approximate minimum degree
+  kBlockAmd,       // AMD on the graph of pose blocks (as Ceres orders), expanded
+  kAmd,            // approximate minimum degree on the scalar pattern
   kMetis,          // METIS nested dissection (Debian's CHOLMOD is built with it)
   kNesdis,         // CHOLMOD's own nested dissection (METIS-based)
   kCholmodChoice,  // CHOLMOD's default: AMD, then METIS/NESDIS if AMD fills much
@@ -74,7 +75,7 @@ struct OptimizerOptions {
   // keep the best (0 = off). Cheap (an error evaluation each) and it speeds up the
   // linear convergence of large-residual graphs.
   int max_step_doublings = 0;
-  FillOrdering ordering = FillOrdering::kAmd;
+  FillOrdering ordering = FillOrdering::kBlockAmd;
   // Keep the per-iteration records in Summary::per_iteration.
   bool record_iterations = true;
 

@@ -1,5 +1,6 @@
 #include "mapping/pose_graph_solver.hpp"
 
+#include <amd.h>
 #include <cholmod.h>
 
 #include <cstring>
@@ -41,7 +42,8 @@ SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
 SparseCholesky::~SparseCholesky() = default;
 
 void SparseCholesky::SetPattern(int n, const std::vector<int>& col_ptr,
-                                const std::vector<int>& row_index, Ordering ordering) {
+                                const std::vector<int>& row_index, Ordering ordering,
+                                int block_size) {
   Impl& m = *impl_;
   m.Release();
   m.n = n;
@@ -56,7 +58,42 @@ void SparseCholesky::SetPattern(int n, const std::vector<int>& col_ptr,
 
   // One ordering, chosen by the caller: CHOLMOD's default tries AMD and, when the fill is
   // high, METIS and NESDIS too, which costs more than it saves on pose graphs.
+  std::vector<int> permutation;
+  if (ordering == Ordering::kBlockAmd) {
+    if (block_size < 1 || n % block_size != 0) {
+      throw std::runtime_error("SparseCholesky: n is not a multiple of the block size");
+    }
+    // The block pattern: the rows of each block column's first column, divided by the
+    // block size (whole blocks are stored, so that is the block's row set).
+    const int nb = n / block_size;
+    std::vector<int> bp(nb + 1, 0), bi;
+    for (int j = 0; j < nb; ++j) {
+      int last = -1;
+      for (int p = col_ptr[j * block_size]; p < col_ptr[j * block_size + 1]; ++p) {
+        const int r = row_index[p] / block_size;
+        if (r != last) bi.push_back(r);
+        last = r;
+      }
+      bp[j + 1] = static_cast<int>(bi.size());
+    }
+    std::vector<int> block_perm(nb);
+    double control[AMD_CONTROL], info[AMD_INFO];
+    amd_defaults(control);
+    if (amd_order(nb, bp.data(), bi.data(), block_perm.data(), control, info) < AMD_OK) {
+      throw std::runtime_error("AMD: the block ordering failed");
+    }
+    permutation.resize(n);
+    for (int k = 0; k < nb; ++k) {
+      for (int c = 0; c < block_size; ++c) {
+        permutation[k * block_size + c] = block_perm[k] * block_size + c;
+      }
+    }
+  }
   switch (ordering) {
+    case Ordering::kBlockAmd:
+      m.common.nmethods = 1;
+      m.common.method[0].ordering = CHOLMOD_GIVEN;
+      break;
     case Ordering::kAmd:
       m.common.nmethods = 1;
       m.common.method[0].ordering = CHOLMOD_AMD;
@@ -74,8 +111,11 @@ void SparseCholesky::SetPattern(int n, const std::vector<int>& col_ptr,
       break;
   }
   m.common.postorder = 1;
-  m.common.supernodal = CHOLMOD_SUPERNODAL;
-  m.l = cholmod_analyze(m.a, &m.common);
+  // CHOLMOD's switch (flops/nnz(L) ≥ 40 → supernodal): simplicial wins on the 2D graphs
+  // (3×3 blocks, BLAS calls too small to pay), supernodal on sphere2500 (2.7× faster).
+  m.common.supernodal = CHOLMOD_AUTO;
+  m.l = permutation.empty() ? cholmod_analyze(m.a, &m.common)
+                            : cholmod_analyze_p(m.a, permutation.data(), nullptr, 0, &m.common);
   if (!m.l) throw std::runtime_error("CHOLMOD: the symbolic analysis failed");
   m.b = cholmod_zeros(n, 1, CHOLMOD_REAL, &m.common);
   if (!m.b) throw std::runtime_error("CHOLMOD: cannot allocate the right-hand side");

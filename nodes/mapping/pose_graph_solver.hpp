@@ -12,7 +12,9 @@
 
 namespace navgraph::mapping::internal {
 
-enum class Ordering { kAmd, kMetis, kNesdis, kCholmodDefault };
+// kBlockAmd: AMD on the graph of block_size × block_size blocks, expanded to scalars
+// (the columns of a block stay together: larger supernodes, a cheaper analysis).
+enum class Ordering { kBlockAmd, kAmd, kMetis, kNesdis, kCholmodDefault };
 
 // Thread-compatible.
 class SparseCholesky {
@@ -26,7 +28,7 @@ class SparseCholesky {
   // within each column, the diagonal present in every column). Runs the symbolic
   // analysis. Throws std::runtime_error when CHOLMOD fails.
   void SetPattern(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_index,
-                  Ordering ordering = Ordering::kAmd);
+                  Ordering ordering = Ordering::kAmd, int block_size = 1);
 
   int size() const;
   int nonzeros() const;
