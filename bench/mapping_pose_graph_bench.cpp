@@ -36,6 +36,7 @@ namespace mp = navgraph::mapping;
 bool g_verbose = false;  // per-iteration traces of our optimiser on stderr
 mp::FillOrdering g_ordering = mp::FillOrdering::kBlockAmd;
 int g_doublings = -1;      // -1: the default
+int g_anderson = -1;       // -1: the default
 double g_tolerance = 0.0;  // 0: the default
 
 struct Reference {
@@ -335,6 +336,8 @@ int main(int argc, char** argv) {
                                     : mp::FillOrdering::kBlockAmd;
     } else if (a == "--doublings" && i + 1 < argc) {
       g_doublings = std::atoi(argv[++i]);
+    } else if (a == "--anderson" && i + 1 < argc) {
+      g_anderson = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {
       g_tolerance = std::atof(argv[++i]);
     } else if (a == "--verbose") {
@@ -370,6 +373,7 @@ int main(int argc, char** argv) {
     if (method == "lm") options.method = mp::Method::kLevenbergMarquardt;
     options.ordering = g_ordering;
     if (g_doublings >= 0) options.max_step_doublings = g_doublings;
+    if (g_anderson >= 0) options.anderson_memory = g_anderson;
     if (g_tolerance > 0) options.relative_chi2_tolerance = g_tolerance;
     // Ceres on torus3D takes tens of seconds a run: fewer runs there.
     const int ceres_runs = name == "torus3D" ? std::min(runs, 1) : std::min(runs, 3);

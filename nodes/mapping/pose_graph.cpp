@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -74,6 +75,8 @@ std::string OptimizerOptions::Validate() const {
     AddViolation(out, "max_lambda_factor", max_lambda_factor, "> initial_lambda_factor and finite");
   if (max_step_halvings < 0) AddViolation(out, "max_step_halvings", max_step_halvings, ">= 0");
   if (max_step_doublings < 0) AddViolation(out, "max_step_doublings", max_step_doublings, ">= 0");
+  if (anderson_memory < 0 || anderson_memory > 20)
+    AddViolation(out, "anderson_memory", anderson_memory, ">= 0 and <= 20");
   return out.str();
 }
 
@@ -353,18 +356,24 @@ class Solver {
 
   // x ⊕ s·Δ into out.
   void Apply(const std::vector<State>& x, double s, std::vector<State>* out) const {
+    ApplyVector(x, delta_, s, out);
+  }
+  // x ⊕ s·v for any increment v (Anderson acceleration's).
+  void ApplyVector(const std::vector<State>& x, const std::vector<double>& v, double s,
+                   std::vector<State>* out) const {
     out->resize(x.size());
     double d[D];
     for (size_t i = 0; i < x.size(); ++i) {
-      const int v = cache_.var[i];
-      if (v < 0) {
+      const int k = cache_.var[i];
+      if (k < 0) {
         (*out)[i] = x[i];
         continue;
       }
-      for (int j = 0; j < D; ++j) d[j] = s * delta_[v * D + j];
+      for (int j = 0; j < D; ++j) d[j] = s * v[k * D + j];
       (*out)[i] = Oplus(x[i], d);
     }
   }
+  const std::vector<double>& delta() const { return delta_; }
 
   double StepNorm() const {
     double m = 0.0;
@@ -546,6 +555,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
     // point seen is kept and restored at the end.
     double best_cost = cost;
     bool best_is_current = true;
+    std::deque<std::vector<double>> history_f, history_x;  // Anderson: ΔF and ΔX columns
+    std::vector<double> previous_f, previous_applied, accelerated;
     for (int it = 1; it <= options.max_iterations; ++it) {
       summary.iterations = it;
       solver.Linearize(x);
@@ -580,6 +591,63 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           trial_cost = probe_cost;
         }
       }
+      double applied_norm = step * scale;
+      if (options.anderson_memory > 0) {
+        // Anderson acceleration (type II) of the fixed-point map x → x ⊕ Δ(x): where GN
+        // converges linearly (torus3D), a combination of the last steps extrapolates the
+        // slow modes. Increments of different iterations are added as if they lived in
+        // one tangent space (near convergence the frames differ by tiny rotations); the
+        // accelerated point is taken only when its cost is lower than the GN step's.
+        const std::vector<double>& f = solver.delta();
+        if (!previous_f.empty()) {
+          std::vector<double> df(f.size()), dx(previous_applied);
+          for (size_t i = 0; i < f.size(); ++i) df[i] = f[i] - previous_f[i];
+          history_f.push_back(std::move(df));
+          history_x.push_back(std::move(dx));
+          if (static_cast<int>(history_f.size()) > options.anderson_memory) {
+            history_f.pop_front();
+            history_x.pop_front();
+          }
+          const int m = static_cast<int>(history_f.size());
+          Eigen::MatrixXd a(m, m);
+          Eigen::VectorXd r(m);
+          auto dot = [](const std::vector<double>& u, const std::vector<double>& v) {
+            double sum = 0.0;
+            for (size_t i = 0; i < u.size(); ++i) sum += u[i] * v[i];
+            return sum;
+          };
+          for (int i = 0; i < m; ++i) {
+            r[i] = dot(history_f[i], f);
+            for (int j = 0; j <= i; ++j) a(i, j) = a(j, i) = dot(history_f[i], history_f[j]);
+          }
+          a.diagonal().array() += 1e-10 * a.trace() + 1e-300;
+          const Eigen::VectorXd gamma = a.ldlt().solve(r);
+          accelerated.assign(f.begin(), f.end());
+          for (int i = 0; i < m; ++i) {
+            for (size_t k = 0; k < f.size(); ++k) {
+              accelerated[k] -= gamma[i] * (history_x[i][k] + history_f[i][k]);
+            }
+          }
+          double probe_chi2, probe_cost;
+          solver.ApplyVector(x, accelerated, 1.0, &probe);
+          solver.Evaluate(probe, &probe_chi2, &probe_cost);
+          if (probe_cost < trial_cost) {
+            trial.swap(probe);
+            trial_chi2 = probe_chi2;
+            trial_cost = probe_cost;
+            previous_applied = accelerated;
+            applied_norm = 0.0;
+            for (double v : accelerated) applied_norm = std::max(applied_norm, std::abs(v));
+          } else {
+            previous_applied.assign(f.begin(), f.end());
+            for (double& v : previous_applied) v *= scale;
+          }
+        } else {
+          previous_applied.assign(f.begin(), f.end());
+          for (double& v : previous_applied) v *= scale;
+        }
+        previous_f.assign(f.begin(), f.end());
+      }
       if (!std::isfinite(trial_cost)) {
         termination = Termination::kDiverged;
         message = "the cost became " + std::to_string(trial_cost);
@@ -597,8 +665,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       x.swap(trial);
       chi2 = trial_chi2;
       cost = trial_cost;
-      record(it, 0.0, step * scale, true);
-      if (converged(previous, cost, step * scale, &why)) {
+      record(it, 0.0, applied_norm, true);
+      if (converged(previous, cost, applied_norm, &why)) {
         termination = Termination::kConverged;
         message = why;
         break;

@@ -75,6 +75,9 @@ struct OptimizerOptions {
   // keep the best (0 = off). Cheap (an error evaluation each) and it speeds up the
   // linear convergence of large-residual graphs.
   int max_step_doublings = 0;
+  // GN: Anderson acceleration over this many past steps (0 = off); the accelerated
+  // point replaces the GN step only when its cost is lower (docs/mapping-pose-graph.md).
+  int anderson_memory = 10;
   FillOrdering ordering = FillOrdering::kBlockAmd;
   // Keep the per-iteration records in Summary::per_iteration.
   bool record_iterations = true;

@@ -211,6 +211,21 @@ TEST(PoseGraphOptimize, LmAndGnAgreeOnAWellConditionedProblem) {
   }
 }
 
+TEST(PoseGraphOptimize, AndersonAccelerationReachesTheSameOptimum) {
+  auto plain = MakeLoop3D(40, 3, 0.1, 0.05, 21);
+  auto accelerated = plain;
+  OptimizerOptions o;
+  o.relative_chi2_tolerance = 1e-12;
+  o.anderson_memory = 0;
+  const Summary a = plain.graph.Optimize(o);
+  o.anderson_memory = 10;
+  const Summary b = accelerated.graph.Optimize(o);
+  ASSERT_TRUE(a.converged()) << a.message;
+  ASSERT_TRUE(b.converged()) << b.message;
+  EXPECT_NEAR(a.final_chi2, b.final_chi2, 1e-8 * a.final_chi2);
+  EXPECT_LE(b.iterations, a.iterations + 1);
+}
+
 // A wrong loop closure (two poses half a lap apart claimed to coincide) wrecks the
 // least-squares map; a robust kernel on the loop closures down-weights it.
 TEST(PoseGraphOptimize, RobustKernelDownWeightsAWrongLoopClosure) {
@@ -290,6 +305,9 @@ TEST(PoseGraphOptions, DefaultsAreValidAndABadFieldNamesItself) {
   o = {};
   o.relative_chi2_tolerance = -1e-3;
   EXPECT_NE(o.Validate().find("relative_chi2_tolerance = -0.001"), std::string::npos);
+  o = {};
+  o.anderson_memory = 50;
+  EXPECT_EQ(o.Validate(), "anderson_memory = 50. Violated constraint: >= 0 and <= 20");
   o = {};
   o.initial_lambda_factor = 0.0;
   EXPECT_NE(o.Validate().find("initial_lambda_factor = 0"), std::string::npos);
