@@ -243,15 +243,18 @@ struct Row {
 
 double Relative(double chi2, double ref) { return std::abs(chi2 - ref) / ref; }
 
+// (χ² − best)/best, signed: negative when below the best known value (✓ when not above
+// it by more than 1e-6).
 std::string RelText(double chi2, const Row& r) {
   char buf[64];
-  double rel = Relative(chi2, r.reference);
+  double ref = r.reference;
   const char* which = "";
-  if (r.alternative > 0 && Relative(chi2, r.alternative) < rel) {
-    rel = Relative(chi2, r.alternative);
+  if (r.alternative > 0 && Relative(chi2, r.alternative) < Relative(chi2, r.reference)) {
+    ref = r.alternative;
     which = " (vs 770.66)";
   }
-  std::snprintf(buf, sizeof buf, "%.1e%s%s", rel, rel <= 1e-6 ? " ✓" : "", which);
+  const double rel = (chi2 - ref) / ref;
+  std::snprintf(buf, sizeof buf, "%+.1e%s%s", rel, rel <= 1e-6 ? " ✓" : "", which);
   return buf;
 }
 

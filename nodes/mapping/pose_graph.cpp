@@ -709,7 +709,11 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
                             1e-12 * solver.max_diag());
           nu = 2.0;
           record(it, lambda, step, true);
-          if (converged(previous, cost, step, &why)) {
+          // A heavily damped step is short and gains little wherever it is: small changes
+          // mean convergence only when the step is close to Gauss-Newton's.
+          const bool near_gauss_newton = lambda <= 1e-3 * solver.max_diag();
+          if ((near_gauss_newton || cost <= options.absolute_chi2_tolerance) &&
+              converged(previous, cost, step, &why)) {
             termination = Termination::kConverged;
             message = why;
             break;
@@ -718,7 +722,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           continue;
         }
         // A rejected step at the noise floor: the optimum, within rounding.
-        if (std::isfinite(trial_cost) &&
+        if (std::isfinite(trial_cost) && lambda <= 1e-3 * solver.max_diag() &&
             (step <= options.step_tolerance ||
              std::abs(trial_cost - cost) <= options.relative_chi2_tolerance * cost)) {
           record(it, lambda, step, false);
