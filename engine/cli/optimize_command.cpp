@@ -63,6 +63,8 @@ CLI::App* AddOptimizeCommand(CLI::App& app, OptimizeArgs* args) {
   cmd->add_option("--out", args->output, "Write the optimised graph to this g2o file");
   cmd->add_option("--method", args->method, "gn (default) or lm")
       ->check(CLI::IsMember({"gn", "lm"}));
+  cmd->add_flag("--lm-diagonal", args->lm_diagonal_scaling,
+                "LM: damp with lambda*diag(H) (Marquardt) instead of lambda*I");
   cmd->add_option("--max-iterations", args->max_iterations, "Iteration limit (default 100)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--robust", args->robust, "Robust kernel on every edge: none, huber, cauchy")
@@ -98,6 +100,7 @@ int RunOptimize(const OptimizeArgs& args) {
   mp::OptimizerOptions options;
   options.method = args.method == "lm" ? mp::Method::kLevenbergMarquardt : mp::Method::kGaussNewton;
   options.max_iterations = args.max_iterations;
+  options.lm_diagonal_scaling = args.lm_diagonal_scaling;
   mp::RobustKernel kernel;
   if (args.robust == "huber") kernel = mp::RobustKernel::Huber(args.robust_delta);
   if (args.robust == "cauchy") kernel = mp::RobustKernel::Cauchy(args.robust_delta);

@@ -17,7 +17,8 @@ struct OptimizeArgs {
   std::string output;         // "" = do not write the optimised graph
   std::string method = "gn";  // gn | lm
   int max_iterations = 100;
-  std::string robust = "none";  // none | huber | cauchy
+  bool lm_diagonal_scaling = false;  // --lm-diagonal
+  std::string robust = "none";       // none | huber | cauchy
   double robust_delta = 1.0;
   std::string initial_guess = "bfs";  // bfs | odometry, for vertices a file does not give
   std::string summary_json;

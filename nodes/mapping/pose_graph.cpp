@@ -335,11 +335,16 @@ class Solver {
     }
   }
 
-  // H + λI: the damped system of Levenberg-Marquardt (λ = 0: Gauss-Newton).
+  // H + λD: the damped system of Levenberg-Marquardt (λ = 0: Gauss-Newton); D = I
+  // (Levenberg) or D = diag(H), floored at 1e-9·max diag(H) (Marquardt's scaling).
+  void SetScaling(bool marquardt) { marquardt_ = marquardt; }
+  double Scale(int i) const { return marquardt_ ? std::max(diag_[i], 1e-9 * max_diag_) : 1.0; }
   void Damp(double lambda) {
     double* h = cache_.cholesky.values();
-    for (int i = 0; i < n_; ++i) h[cache_.diag_index[i]] = diag_[i] + lambda;
+    for (int i = 0; i < n_; ++i) h[cache_.diag_index[i]] = diag_[i] + lambda * Scale(i);
   }
+  // The unit of λ: max diag(H) for λI, 1 for λ·diag(H).
+  double LambdaUnit() const { return marquardt_ ? 1.0 : max_diag_; }
 
   // Δ = −H⁻¹b; false (with a message) when H is not positive definite.
   bool SolveStep(std::string* message, double* solve_seconds) {
@@ -380,13 +385,13 @@ class Solver {
     for (double d : delta_) m = std::max(m, std::abs(d));
     return m;
   }
-  // The decrease of the quadratic model, L(0) − L(Δ) = −Δᵀb + λ|Δ|² (for F = Σ eᵀΩe
-  // the model is F + 2Δᵀb + ΔᵀHΔ and (H + λI)Δ = −b).
+  // The decrease of the quadratic model, L(0) − L(Δ) = −Δᵀb + λΔᵀDΔ (for F = Σ eᵀΩe
+  // the model is F + 2Δᵀb + ΔᵀHΔ and (H + λD)Δ = −b).
   double PredictedDecrease(double lambda) const {
     double db = 0.0, dd = 0.0;
     for (int i = 0; i < n_; ++i) {
       db += delta_[i] * b_[i];
-      dd += delta_[i] * delta_[i];
+      dd += delta_[i] * delta_[i] * Scale(i);
     }
     return -db + lambda * dd;
   }
@@ -422,6 +427,7 @@ class Solver {
   int n_;
   std::vector<double> b_, delta_, diag_;
   double max_diag_ = 0.0;
+  bool marquardt_ = false;
 };
 
 }  // namespace
@@ -682,7 +688,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
     // max(1/3, 1 − (2ρ − 1)³) after a step with gain ratio ρ > 0, and grows by ν
     // (doubling) after each rejected one.
     solver.Linearize(x);
-    double lambda = options.initial_lambda_factor * solver.max_diag();
+    solver.SetScaling(options.lm_diagonal_scaling);
+    double lambda = options.initial_lambda_factor * solver.LambdaUnit();
     double nu = 2.0;
     for (int it = 1; it <= options.max_iterations; ++it) {
       summary.iterations = it;
@@ -706,12 +713,12 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           cost = trial_cost;
           // Floored: a λ that underflows would take as long to grow back.
           lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)),
-                            1e-12 * solver.max_diag());
+                            1e-12 * solver.LambdaUnit());
           nu = 2.0;
           record(it, lambda, step, true);
           // A heavily damped step is short and gains little wherever it is: small changes
           // mean convergence only when the step is close to Gauss-Newton's.
-          const bool near_gauss_newton = lambda <= 1e-3 * solver.max_diag();
+          const bool near_gauss_newton = lambda <= 1e-3 * solver.LambdaUnit();
           if ((near_gauss_newton || cost <= options.absolute_chi2_tolerance) &&
               converged(previous, cost, step, &why)) {
             termination = Termination::kConverged;
@@ -722,7 +729,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           continue;
         }
         // A rejected step at the noise floor: the optimum, within rounding.
-        if (std::isfinite(trial_cost) && lambda <= 1e-3 * solver.max_diag() &&
+        if (std::isfinite(trial_cost) && lambda <= 1e-3 * solver.LambdaUnit() &&
             (step <= options.step_tolerance ||
              std::abs(trial_cost - cost) <= options.relative_chi2_tolerance * cost)) {
           record(it, lambda, step, false);
@@ -736,7 +743,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       record(it, lambda, step, accepted);
       lambda *= nu;
       nu *= 2.0;
-      if (lambda > options.max_lambda_factor * solver.max_diag()) {
+      if (lambda > options.max_lambda_factor * solver.LambdaUnit()) {
         termination = Termination::kNoProgress;
         message = "lambda " + std::to_string(lambda) +
                   " exceeds max_lambda_factor * max(diag H) without a step that lowers the cost";

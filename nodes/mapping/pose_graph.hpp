@@ -64,9 +64,12 @@ struct OptimizerOptions {
   double step_tolerance = 1e-9;
   // Converged when the cost itself falls below this (a noise-free graph).
   double absolute_chi2_tolerance = 1e-18;
-  // LM: initial damping λ = initial_lambda_factor · max(diag H).
+  // LM: damp with λ·diag(H) (Marquardt) instead of λ·I (Levenberg, g2o's).
+  bool lm_diagonal_scaling = false;
+  // LM: initial damping λ = initial_lambda_factor · u, u = max(diag H) for λ·I, 1 for
+  // λ·diag(H).
   double initial_lambda_factor = 1e-5;
-  // LM: give up (no further progress) when λ exceeds this multiple of max(diag H).
+  // LM: give up (no further progress) when λ exceeds this multiple of u.
   double max_lambda_factor = 1e10;
   // GN: when a step raises the cost, retry it halved, at most this many times
   // (0 = pure Gauss-Newton, every step taken).

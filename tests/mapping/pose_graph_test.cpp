@@ -209,6 +209,12 @@ TEST(PoseGraphOptimize, LmAndGnAgreeOnAWellConditionedProblem) {
     EXPECT_LT((gn.graph.Estimate(i).translation() - lm.graph.Estimate(i).translation()).norm(),
               1e-5);
   }
+  // Marquardt's diagonal scaling: the same optimum.
+  auto marquardt = MakeLoop3D(40, 3, 0.02, 0.005, 9);
+  o.lm_diagonal_scaling = true;
+  const Summary c = marquardt.graph.Optimize(o);
+  ASSERT_TRUE(c.converged()) << c.message;
+  EXPECT_NEAR(c.final_chi2, a.final_chi2, 1e-6 * a.final_chi2);
 }
 
 TEST(PoseGraphOptimize, AndersonAccelerationReachesTheSameOptimum) {
