@@ -53,7 +53,7 @@ enum class FillOrdering {
 // Options of PoseGraph*::Optimize. The defaults reach the best known χ² of the
 // standard benchmarks (docs/mapping-pose-graph.md).
 struct OptimizerOptions {
-  Method method = Method::kGaussNewton;  // GN; LM for graphs far from their optimum
+  Method method = Method::kGaussNewton;  // GN: on the benchmarks faster than LM, never worse
   int max_iterations = 100;              // outer iterations (LM: accepted or not)
   // Converged when the relative decrease of the (robust) cost of one iteration,
   // (F_prev − F)/F_prev, falls below this (g2o's and Ceres's function tolerance). 1e-7
