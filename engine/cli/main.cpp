@@ -27,6 +27,7 @@
 #include "navgraph/log/mcap.hpp"
 #include "navgraph/log/player.hpp"
 #include "navgraph/log/recorder.hpp"
+#include "optimize_command.hpp"
 #include "register_all.hpp"
 #include "sim_command.hpp"
 #include "train_svm_command.hpp"
@@ -512,6 +513,9 @@ int main(int argc, char** argv) {
   train_svm->add_option("--seed", svm_args.seed, "Seed of the subsample and the folds");
   train_svm->add_flag("-q,--quiet", svm_args.quiet, "No progress");
 
+  navgraph::cli::OptimizeArgs optimize_args;
+  auto* optimize = navgraph::cli::AddOptimizeCommand(app, &optimize_args);
+
   navgraph::cli::EvalArgs eval_args;
   auto* eval = app.add_subcommand(
       "eval",
@@ -577,6 +581,7 @@ int main(int argc, char** argv) {
     return navgraph::cli::RunSim(sim_args, &g_stop_requested);
   }
   if (*train_svm) return navgraph::cli::RunTrainSvm(svm_args);
+  if (*optimize) return navgraph::cli::RunOptimize(optimize_args);
   if (*eval) return navgraph::cli::RunEval(eval_args);
 
   if (*validate) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -73,6 +74,9 @@ std::string OptimizerOptions::Validate() const {
   if (!(max_lambda_factor > initial_lambda_factor) || !std::isfinite(max_lambda_factor))
     AddViolation(out, "max_lambda_factor", max_lambda_factor, "> initial_lambda_factor and finite");
   if (max_step_halvings < 0) AddViolation(out, "max_step_halvings", max_step_halvings, ">= 0");
+  if (max_step_doublings < 0) AddViolation(out, "max_step_doublings", max_step_doublings, ">= 0");
+  if (anderson_memory < 0 || anderson_memory > 20)
+    AddViolation(out, "anderson_memory", anderson_memory, ">= 0 and <= 20");
   return out.str();
 }
 
@@ -133,6 +137,7 @@ struct PoseGraph<Space>::Cache {
   };
   std::vector<EdgeSlots> edge_slots;
   std::vector<State> z_inv;  // Z⁻¹ per edge
+  FillOrdering ordering = FillOrdering::kBlockAmd;
   internal::SparseCholesky cholesky;
 };
 
@@ -330,11 +335,16 @@ class Solver {
     }
   }
 
-  // H + λI: the damped system of Levenberg-Marquardt (λ = 0: Gauss-Newton).
+  // H + λD: the damped system of Levenberg-Marquardt (λ = 0: Gauss-Newton); D = I
+  // (Levenberg) or D = diag(H), floored at 1e-9·max diag(H) (Marquardt's scaling).
+  void SetScaling(bool marquardt) { marquardt_ = marquardt; }
+  double Scale(int i) const { return marquardt_ ? std::max(diag_[i], 1e-9 * max_diag_) : 1.0; }
   void Damp(double lambda) {
     double* h = cache_.cholesky.values();
-    for (int i = 0; i < n_; ++i) h[cache_.diag_index[i]] = diag_[i] + lambda;
+    for (int i = 0; i < n_; ++i) h[cache_.diag_index[i]] = diag_[i] + lambda * Scale(i);
   }
+  // The unit of λ: max diag(H) for λI, 1 for λ·diag(H).
+  double LambdaUnit() const { return marquardt_ ? 1.0 : max_diag_; }
 
   // Δ = −H⁻¹b; false (with a message) when H is not positive definite.
   bool SolveStep(std::string* message, double* solve_seconds) {
@@ -351,31 +361,37 @@ class Solver {
 
   // x ⊕ s·Δ into out.
   void Apply(const std::vector<State>& x, double s, std::vector<State>* out) const {
+    ApplyVector(x, delta_, s, out);
+  }
+  // x ⊕ s·v for any increment v (Anderson acceleration's).
+  void ApplyVector(const std::vector<State>& x, const std::vector<double>& v, double s,
+                   std::vector<State>* out) const {
     out->resize(x.size());
     double d[D];
     for (size_t i = 0; i < x.size(); ++i) {
-      const int v = cache_.var[i];
-      if (v < 0) {
+      const int k = cache_.var[i];
+      if (k < 0) {
         (*out)[i] = x[i];
         continue;
       }
-      for (int j = 0; j < D; ++j) d[j] = s * delta_[v * D + j];
+      for (int j = 0; j < D; ++j) d[j] = s * v[k * D + j];
       (*out)[i] = Oplus(x[i], d);
     }
   }
+  const std::vector<double>& delta() const { return delta_; }
 
   double StepNorm() const {
     double m = 0.0;
     for (double d : delta_) m = std::max(m, std::abs(d));
     return m;
   }
-  // The decrease of the quadratic model, L(0) − L(Δ) = −Δᵀb + λ|Δ|² (for F = Σ eᵀΩe
-  // the model is F + 2Δᵀb + ΔᵀHΔ and (H + λI)Δ = −b).
+  // The decrease of the quadratic model, L(0) − L(Δ) = −Δᵀb + λΔᵀDΔ (for F = Σ eᵀΩe
+  // the model is F + 2Δᵀb + ΔᵀHΔ and (H + λD)Δ = −b).
   double PredictedDecrease(double lambda) const {
     double db = 0.0, dd = 0.0;
     for (int i = 0; i < n_; ++i) {
       db += delta_[i] * b_[i];
-      dd += delta_[i] * delta_[i];
+      dd += delta_[i] * delta_[i] * Scale(i);
     }
     return -db + lambda * dd;
   }
@@ -411,6 +427,7 @@ class Solver {
   int n_;
   std::vector<double> b_, delta_, diag_;
   double max_diag_ = 0.0;
+  bool marquardt_ = false;
 };
 
 }  // namespace
@@ -435,8 +452,10 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   }
 
   // The structure: free variables, pattern, scatter map, symbolic analysis (once).
+  if (cache_ && cache_->ordering != options.ordering) cache_.reset();
   summary.symbolic_reused = cache_ != nullptr;
   if (!cache_) {
+    const auto setup_start = Clock::now();
     auto cache = std::make_unique<Cache>();
     constexpr int D = kDof;
     bool any_fixed = false;
@@ -493,8 +512,15 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       for (int c = 0; c < D; ++c) s.off[c] = col_ptr[j * D + c] + pos * D;
       s.a_above = s.va < s.vb;
     }
-    if (n > 0) cache->cholesky.SetPattern(n, col_ptr, rows);
+    cache->ordering = options.ordering;
+    if (n > 0) {
+      using internal::Ordering;
+      const Ordering ordering[] = {Ordering::kBlockAmd, Ordering::kAmd, Ordering::kMetis,
+                                   Ordering::kNesdis, Ordering::kCholmodDefault};
+      cache->cholesky.SetPattern(n, col_ptr, rows, ordering[static_cast<int>(options.ordering)], D);
+    }
     cache_ = std::move(cache);
+    summary.setup_seconds = Since(setup_start);
   }
   if (cache_->num_free == 0 || edges_.empty()) {
     return finish(Termination::kNothingToOptimize,
@@ -502,7 +528,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   }
 
   Solver<Space, PoseGraph, Cache> solver(*this, *cache_);
-  std::vector<State> x(vertices_.size()), trial, best;
+  std::vector<State> x(vertices_.size()), trial, probe, best;
   for (size_t i = 0; i < vertices_.size(); ++i) x[i] = vertices_[i].state;
   double chi2 = summary.initial_chi2, cost = summary.initial_robust_cost;
   Termination termination = Termination::kMaxIterations;
@@ -535,6 +561,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
     // point seen is kept and restored at the end.
     double best_cost = cost;
     bool best_is_current = true;
+    std::deque<std::vector<double>> history_f, history_x;  // Anderson: ΔF and ΔX columns
+    std::vector<double> previous_f, previous_applied, accelerated;
     for (int it = 1; it <= options.max_iterations; ++it) {
       summary.iterations = it;
       solver.Linearize(x);
@@ -554,6 +582,78 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
         if (!(trial_cost > cost) || h >= options.max_step_halvings) break;
         scale *= 0.5;
       }
+      // Where GN converges only linearly (large residuals: the steps shrink by a constant
+      // ratio along one direction, torus3D), a longer step along Δ saves iterations;
+      // trying one costs an error evaluation, a small fraction of a factorisation.
+      if (scale == 1.0 && trial_cost < cost) {
+        for (int k = 0; k < options.max_step_doublings; ++k) {
+          double probe_chi2, probe_cost;
+          solver.Apply(x, 2.0 * scale, &probe);
+          solver.Evaluate(probe, &probe_chi2, &probe_cost);
+          if (!(probe_cost < trial_cost)) break;
+          scale *= 2.0;
+          trial.swap(probe);
+          trial_chi2 = probe_chi2;
+          trial_cost = probe_cost;
+        }
+      }
+      double applied_norm = step * scale;
+      if (options.anderson_memory > 0) {
+        // Anderson acceleration (type II) of the fixed-point map x → x ⊕ Δ(x): where GN
+        // converges linearly (torus3D), a combination of the last steps extrapolates the
+        // slow modes. Increments of different iterations are added as if they lived in
+        // one tangent space (near convergence the frames differ by tiny rotations); the
+        // accelerated point is taken only when its cost is lower than the GN step's.
+        const std::vector<double>& f = solver.delta();
+        if (!previous_f.empty()) {
+          std::vector<double> df(f.size()), dx(previous_applied);
+          for (size_t i = 0; i < f.size(); ++i) df[i] = f[i] - previous_f[i];
+          history_f.push_back(std::move(df));
+          history_x.push_back(std::move(dx));
+          if (static_cast<int>(history_f.size()) > options.anderson_memory) {
+            history_f.pop_front();
+            history_x.pop_front();
+          }
+          const int m = static_cast<int>(history_f.size());
+          Eigen::MatrixXd a(m, m);
+          Eigen::VectorXd r(m);
+          auto dot = [](const std::vector<double>& u, const std::vector<double>& v) {
+            double sum = 0.0;
+            for (size_t i = 0; i < u.size(); ++i) sum += u[i] * v[i];
+            return sum;
+          };
+          for (int i = 0; i < m; ++i) {
+            r[i] = dot(history_f[i], f);
+            for (int j = 0; j <= i; ++j) a(i, j) = a(j, i) = dot(history_f[i], history_f[j]);
+          }
+          a.diagonal().array() += 1e-10 * a.trace() + 1e-300;
+          const Eigen::VectorXd gamma = a.ldlt().solve(r);
+          accelerated.assign(f.begin(), f.end());
+          for (int i = 0; i < m; ++i) {
+            for (size_t k = 0; k < f.size(); ++k) {
+              accelerated[k] -= gamma[i] * (history_x[i][k] + history_f[i][k]);
+            }
+          }
+          double probe_chi2, probe_cost;
+          solver.ApplyVector(x, accelerated, 1.0, &probe);
+          solver.Evaluate(probe, &probe_chi2, &probe_cost);
+          if (probe_cost < trial_cost) {
+            trial.swap(probe);
+            trial_chi2 = probe_chi2;
+            trial_cost = probe_cost;
+            previous_applied = accelerated;
+            applied_norm = 0.0;
+            for (double v : accelerated) applied_norm = std::max(applied_norm, std::abs(v));
+          } else {
+            previous_applied.assign(f.begin(), f.end());
+            for (double& v : previous_applied) v *= scale;
+          }
+        } else {
+          previous_applied.assign(f.begin(), f.end());
+          for (double& v : previous_applied) v *= scale;
+        }
+        previous_f.assign(f.begin(), f.end());
+      }
       if (!std::isfinite(trial_cost)) {
         termination = Termination::kDiverged;
         message = "the cost became " + std::to_string(trial_cost);
@@ -571,8 +671,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       x.swap(trial);
       chi2 = trial_chi2;
       cost = trial_cost;
-      record(it, 0.0, step * scale, true);
-      if (converged(previous, cost, step * scale, &why)) {
+      record(it, 0.0, applied_norm, true);
+      if (converged(previous, cost, applied_norm, &why)) {
         termination = Termination::kConverged;
         message = why;
         break;
@@ -588,7 +688,8 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
     // max(1/3, 1 − (2ρ − 1)³) after a step with gain ratio ρ > 0, and grows by ν
     // (doubling) after each rejected one.
     solver.Linearize(x);
-    double lambda = options.initial_lambda_factor * solver.max_diag();
+    solver.SetScaling(options.lm_diagonal_scaling);
+    double lambda = options.initial_lambda_factor * solver.LambdaUnit();
     double nu = 2.0;
     for (int it = 1; it <= options.max_iterations; ++it) {
       summary.iterations = it;
@@ -610,10 +711,16 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           x.swap(trial);
           chi2 = trial_chi2;
           cost = trial_cost;
-          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+          // Floored: a λ that underflows would take as long to grow back.
+          lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)),
+                            1e-12 * solver.LambdaUnit());
           nu = 2.0;
           record(it, lambda, step, true);
-          if (converged(previous, cost, step, &why)) {
+          // A heavily damped step is short and gains little wherever it is: small changes
+          // mean convergence only when the step is close to Gauss-Newton's.
+          const bool near_gauss_newton = lambda <= 1e-3 * solver.LambdaUnit();
+          if ((near_gauss_newton || cost <= options.absolute_chi2_tolerance) &&
+              converged(previous, cost, step, &why)) {
             termination = Termination::kConverged;
             message = why;
             break;
@@ -622,7 +729,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
           continue;
         }
         // A rejected step at the noise floor: the optimum, within rounding.
-        if (std::isfinite(trial_cost) &&
+        if (std::isfinite(trial_cost) && lambda <= 1e-3 * solver.LambdaUnit() &&
             (step <= options.step_tolerance ||
              std::abs(trial_cost - cost) <= options.relative_chi2_tolerance * cost)) {
           record(it, lambda, step, false);
@@ -636,7 +743,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
       record(it, lambda, step, accepted);
       lambda *= nu;
       nu *= 2.0;
-      if (lambda > options.max_lambda_factor * solver.max_diag()) {
+      if (lambda > options.max_lambda_factor * solver.LambdaUnit()) {
         termination = Termination::kNoProgress;
         message = "lambda " + std::to_string(lambda) +
                   " exceeds max_lambda_factor * max(diag H) without a step that lowers the cost";
@@ -648,6 +755,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   for (size_t i = 0; i < vertices_.size(); ++i) vertices_[i].state = x[i];
   summary.final_chi2 = chi2;
   summary.final_robust_cost = cost;
+  summary.factor_nonzeros = cache_->cholesky.FactorNonzeros();
   return finish(termination, message);
 }
 

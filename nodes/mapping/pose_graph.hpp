@@ -41,25 +41,47 @@ struct RobustKernel {
 
 enum class Method { kGaussNewton, kLevenbergMarquardt };
 
+// The fill-reducing ordering of CHOLMOD's symbolic analysis (done once per structure).
+enum class FillOrdering {
+  kBlockAmd,       // AMD on the graph of pose blocks (as Ceres orders), expanded
+  kAmd,            // approximate minimum degree on the scalar pattern
+  kMetis,          // METIS nested dissection (Debian's CHOLMOD is built with it)
+  kNesdis,         // CHOLMOD's own nested dissection (METIS-based)
+  kCholmodChoice,  // CHOLMOD's default: AMD, then METIS/NESDIS if AMD fills much
+};
+
 // Options of PoseGraph*::Optimize. The defaults reach the best known χ² of the
 // standard benchmarks (docs/mapping-pose-graph.md).
 struct OptimizerOptions {
-  Method method = Method::kGaussNewton;  // GN; LM for graphs far from their optimum
+  Method method = Method::kGaussNewton;  // GN: on the benchmarks faster than LM, never worse
   int max_iterations = 100;              // outer iterations (LM: accepted or not)
   // Converged when the relative decrease of the (robust) cost of one iteration,
-  // (F_prev − F)/F_prev, falls below this (g2o's and Ceres's function tolerance).
-  double relative_chi2_tolerance = 1e-9;
+  // (F_prev − F)/F_prev, falls below this (g2o's and Ceres's function tolerance). 1e-7
+  // leaves F within 1e-6 of the optimum even where GN converges only linearly (rate
+  // up to ≈ 0.9); where it converges quadratically, far closer.
+  double relative_chi2_tolerance = 1e-7;
   // Converged when the largest component of the increment Δ [m, rad] falls below this.
   double step_tolerance = 1e-9;
   // Converged when the cost itself falls below this (a noise-free graph).
   double absolute_chi2_tolerance = 1e-18;
-  // LM: initial damping λ = initial_lambda_factor · max(diag H).
+  // LM: damp with λ·diag(H) (Marquardt) instead of λ·I (Levenberg, g2o's).
+  bool lm_diagonal_scaling = false;
+  // LM: initial damping λ = initial_lambda_factor · u, u = max(diag H) for λ·I, 1 for
+  // λ·diag(H).
   double initial_lambda_factor = 1e-5;
-  // LM: give up (no further progress) when λ exceeds this multiple of max(diag H).
+  // LM: give up (no further progress) when λ exceeds this multiple of u.
   double max_lambda_factor = 1e10;
   // GN: when a step raises the cost, retry it halved, at most this many times
   // (0 = pure Gauss-Newton, every step taken).
   int max_step_halvings = 0;
+  // GN: after a step that lowers the cost, try it doubled, up to this many times, and
+  // keep the best (0 = off). Cheap (an error evaluation each) and it speeds up the
+  // linear convergence of large-residual graphs.
+  int max_step_doublings = 0;
+  // GN: Anderson acceleration over this many past steps (0 = off); the accelerated
+  // point replaces the GN step only when its cost is lower (docs/mapping-pose-graph.md).
+  int anderson_memory = 10;
+  FillOrdering ordering = FillOrdering::kBlockAmd;
   // Keep the per-iteration records in Summary::per_iteration.
   bool record_iterations = true;
 
@@ -101,6 +123,8 @@ struct Summary {
   double final_robust_cost = 0.0;
   double seconds = 0.0;                // wall time of Optimize
   double linear_solver_seconds = 0.0;  // factorisation + solve
+  double setup_seconds = 0.0;          // pattern, scatter map and symbolic analysis (0 if reused)
+  double factor_nonzeros = 0.0;        // nonzeros of the Cholesky factor L (fill)
   int factorizations = 0;
   bool symbolic_reused = false;  // the structure was unchanged since the last Optimize
   Termination termination = Termination::kMaxIterations;
