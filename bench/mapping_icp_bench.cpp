@@ -17,8 +17,8 @@
 #include <omp.h>
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
-#include <open3d/pipelines/registration/IcpKernel.h>
 #include <open3d/pipelines/registration/Registration.h>
+#include <open3d/pipelines/registration/RobustKernel.h>
 #include <open3d/pipelines/registration/TransformationEstimation.h>
 #include <open3d/utility/Logging.h>
 #include <pcl/point_cloud.h>

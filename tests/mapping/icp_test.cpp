@@ -192,9 +192,9 @@ TEST(Icp, PointToPointOptionRecoversTheTransform) {
   EXPECT_LT(RotationErrorDeg(r.t_target_source, p.truth), 0.1);
 }
 
-class IcpKernel : public ::testing::TestWithParam<IcpKernel> {};
+class IcpKernels : public ::testing::TestWithParam<IcpKernel> {};
 
-TEST_P(IcpKernel, ResistsTwentyPercentOutliers) {
+TEST_P(IcpKernels, ResistsTwentyPercentOutliers) {
   Pair p = MakePair(5, Pose(0.5, 0.1, 0.0, 0.0, 0.0, 3.0 * kDeg));
   // 20 % of each cloud replaced by points drawn uniformly in the scene's box (clutter,
   // people, spurious returns).
@@ -212,7 +212,7 @@ TEST_P(IcpKernel, ResistsTwentyPercentOutliers) {
   EXPECT_LT(RotationErrorDeg(r.t_target_source, p.truth), 0.05) << r.message;
 }
 
-INSTANTIATE_TEST_SUITE_P(Kernels, IcpKernel,
+INSTANTIATE_TEST_SUITE_P(Kernels, IcpKernels,
                          ::testing::Values(IcpKernel::kHuber, IcpKernel::kCauchy,
                                            IcpKernel::kGemanMcClure, IcpKernel::kTukey));
 
