@@ -1,6 +1,6 @@
 # Automatic 3D map construction on the robot (paper Sec. 2.3, 5): the perception of
 # graphs/include/perception_pipeline.yaml — whose human remover takes the people out of
-# every revolution — feeding mapping.mapper: keyframes every metre, ICP edges with the
+# every revolution — feeding mapping.mapper: keyframes every 2 m, ICP edges with the
 # odometry as the initial guess, loop closure by ICP where the robot revisits a street,
 # the pose graph optimised by Gauss–Newton on CHOLMOD, and the static clouds accumulated
 # at the optimised poses in a voxel map that newer scans update.

@@ -17,7 +17,7 @@ namespace navgraph::mapping {
 
 struct KeyframeConfig {
   // A new keyframe when the odometry has moved this far since the last one [m] ...
-  double min_distance = 1.0;
+  double min_distance = 2.0;
   // ... or turned this much [rad] (10°) ...
   double min_rotation = 0.17453292519943295;
   // ... or this much sensor time has passed [s] with any motion at all; 0 = never.

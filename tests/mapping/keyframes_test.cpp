@@ -20,6 +20,7 @@ TEST(KeyframeSelectorTest, ByDistanceRotationAndTime) {
   EXPECT_EQ(Validate(KeyframeConfig{}), "");
   KeyframeConfig c;
   c.max_interval = 5.0;
+  c.min_distance = 1.0;
   KeyframeSelector s(c);
   EXPECT_TRUE(s.Accept(0, Pose(0, 0, 0)));  // the first
   EXPECT_FALSE(s.Accept(1'000'000'000, Pose(0.5, 0, 0)));

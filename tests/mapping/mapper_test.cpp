@@ -115,7 +115,9 @@ TEST(MapperTest, IcpAndLoopClosureUndoTheOdometryDrift) {
   const double odometry_error = (odometry.back().translation() - truth.back().translation()).norm();
   ASSERT_GT(odometry_error, 1.5);  // the drift is real
 
-  Mapper mapper;
+  MapperConfig config;
+  config.keyframes.min_distance = 1.0;  // the yard is small: more keyframes per side
+  Mapper mapper(config);
   int loops = 0;
   for (size_t i = 0; i < truth.size(); ++i) {
     const auto cloud = Scan(truth[i], 25.0, rng);
@@ -157,12 +159,12 @@ TEST(MapperTest, RejectsANonFinitePose) {
 
 TEST(MapperTest, EmptyCloudsMakeOdometryOnlyKeyframes) {
   Mapper mapper;
-  for (int i = 0; i < 5; ++i) mapper.Add(i * 100'000'000, Pose(i * 1.5, 0, 0), {});
+  for (int i = 0; i < 5; ++i) mapper.Add(i * 100'000'000, Pose(i * 2.5, 0, 0), {});
   mapper.Finish();
   EXPECT_EQ(mapper.stats().keyframes, 5);
   EXPECT_EQ(mapper.stats().icp_edges, 0);
   EXPECT_EQ(mapper.stats().odometry_only, 4);
-  EXPECT_NEAR(mapper.Trajectory().back().pose.translation().x(), 6.0, 1e-9);
+  EXPECT_NEAR(mapper.Trajectory().back().pose.translation().x(), 10.0, 1e-9);
   EXPECT_TRUE(mapper.map_builder().map().empty());
 }
 
