@@ -1,2 +1,2 @@
-navgraph_add_test(perception_nodes_test perception_nodes_test.cpp LIBS navgraph::nodes)
+navgraph_add_test(perception_nodes_test perception_nodes_test.cpp LIBS navgraph::nodes navgraph_test_support)
 add_dependencies(perception_nodes_test navgraph)

@@ -15,40 +15,15 @@
 #include "navgraph/engine/node.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "register_all.hpp"
+#include "support/fake_context.hpp"
 
 namespace navgraph {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A ProcessContext with given inputs that keeps what the node emits.
-class FakeContext : public engine::ProcessContext {
- public:
-  FakeContext(const std::string& name, std::vector<engine::TypedMessage> inputs) : name_(name) {
-    node_name_ = &name_;
-    port_ = 0;
-    inputs_ = std::move(inputs);
-  }
-  void EmitTyped(int port, engine::TypedMessage message) override {
-    emitted.emplace_back(port, std::move(message));
-  }
-  template <class T>
-  std::shared_ptr<const T> Out(int port) const {
-    for (const auto& [p, m] : emitted) {
-      if (p == port) return std::static_pointer_cast<const T>(m.message);
-    }
-    return nullptr;
-  }
-  std::vector<std::pair<int, engine::TypedMessage>> emitted;
-
- private:
-  std::string name_;
-};
-
-template <class T>
-engine::TypedMessage Msg(std::shared_ptr<T> m) {
-  return {std::shared_ptr<const T>(std::move(m)), &engine::TypeOf<T>()};
-}
+using testing::FakeContext;
+using testing::Msg;
 
 class PerceptionNodes : public ::testing::Test {
  protected:
