@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "common/violation.hpp"
+
 namespace navgraph::mapping {
 namespace {
 
@@ -32,13 +34,6 @@ std::vector<std::string_view> SplitCsv(std::string_view line) {
       f.remove_suffix(1);
   }
   return out;
-}
-
-template <typename T>
-void AddViolation(std::ostringstream& out, const char* field, const T& value,
-                  const char* constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = " << value << ". Violated constraint: " << constraint;
 }
 
 // An actor's box: centre, unit axis along the heading, half extents (grown), z range.

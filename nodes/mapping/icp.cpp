@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/violation.hpp"
 #include "mapping/voxel_grid.hpp"
 
 namespace navgraph::mapping {
@@ -20,24 +21,6 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
-
-// "<field> = <value>. Violated constraint: <constraint>", one per line.
-template <typename T>
-void AddViolation(std::ostringstream& out, std::string_view field, const T& value,
-                  std::string_view constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = ";
-  if constexpr (std::is_floating_point_v<T>) {
-    if (std::isnan(value)) {
-      out << "nan";
-    } else {
-      out << value;
-    }
-  } else {
-    out << value;
-  }
-  out << ". Violated constraint: " << constraint;
-}
 
 // nanoflann's view of the prepared points, in float: half the memory traffic of the
 // search, which dominates the run time (the residuals are computed in double).

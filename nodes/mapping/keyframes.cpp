@@ -5,11 +5,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::mapping {
-
-using perception::AddViolation;
 
 std::string Validate(const KeyframeConfig& c) {
   std::ostringstream out;

@@ -5,13 +5,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/violation.hpp"
 #include "io/cloud_io.hpp"
-#include "perception/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
-
-using perception::AddViolation;
 
 bool Finite(const Eigen::Isometry3d& pose) { return pose.matrix().allFinite(); }
 

@@ -10,15 +10,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/violation.hpp"
+
 namespace navgraph::mapping {
 namespace {
-
-template <typename T>
-void AddViolation(std::ostringstream& out, const char* field, const T& value,
-                  const char* constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = " << value << ". Violated constraint: " << constraint;
-}
 
 cv::Scalar Bgr(const RenderConfig::Rgb& c) { return cv::Scalar(c[2], c[1], c[0]); }
 

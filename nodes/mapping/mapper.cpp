@@ -6,12 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
 
-using perception::AddViolation;
 using Info6 = Eigen::Matrix<double, 6, 6>;
 using Clock = std::chrono::steady_clock;
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/violation.hpp"
 #include "mapping/pose_graph_math.hpp"
 #include "mapping/pose_graph_solver.hpp"
 
@@ -20,14 +21,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// "<field> = <value>. Violated constraint: <constraint>", one per line.
-template <typename T>
-void AddViolation(std::ostringstream& out, const char* field, const T& value,
-                  const char* constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = " << value << ". Violated constraint: " << constraint;
 }
 
 // ρ(s) and the IRLS weight ρ'(s) of g2o's kernels, s = eᵀΩe. The weight scales Ω in

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/violation.hpp"
 #include "navgraph/msgs/messages.hpp"
 
 namespace navgraph::mapping {
@@ -50,13 +51,6 @@ bool ClosestPointCallback(RTCPointQueryFunctionArguments* args) {
     return true;
   }
   return false;
-}
-
-template <typename T>
-void AddViolation(std::ostringstream& out, const std::string& field, const T& value,
-                  const char* constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = " << value << ". Violated constraint: " << constraint;
 }
 
 }  // namespace

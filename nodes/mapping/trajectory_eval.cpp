@@ -6,17 +6,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/violation.hpp"
+
 namespace navgraph::mapping {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-template <typename T>
-void AddViolation(std::ostringstream& out, const char* field, const T& value,
-                  const char* constraint) {
-  if (out.tellp() > 0) out << '\n';
-  out << field << " = " << value << ". Violated constraint: " << constraint;
-}
 
 // The rotation angle of R in [0, π], robust near 0 and π (acos of the trace is not).
 double AngleOf(const Eigen::Matrix3d& r) {

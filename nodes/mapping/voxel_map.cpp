@@ -7,12 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
-
-using perception::AddViolation;
 
 // 21 bits per axis, offset so that negative cells pack: ±2^20 cells (±104 km at 0.1 m).
 constexpr int kBits = 21;

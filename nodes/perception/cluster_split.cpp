@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::perception {
 namespace {

@@ -8,7 +8,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::perception {
 namespace {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "perception/violation.hpp"
+#include "common/violation.hpp"
 
 namespace navgraph::perception {
 namespace {

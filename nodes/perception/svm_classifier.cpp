@@ -15,8 +15,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/violation.hpp"
 #include "perception/curves.hpp"
-#include "perception/violation.hpp"
 
 namespace navgraph::perception {
 namespace {

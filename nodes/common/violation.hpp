@@ -1,6 +1,6 @@
 #pragma once
 
-// The one format of the perception libraries' Validate messages:
+// The one format of the algorithm libraries' Validate messages (Ceres's IsValid style):
 // "<field> = <value>. Violated constraint: <constraint>", one per line.
 
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <string_view>
 #include <type_traits>
 
-namespace navgraph::perception {
+namespace navgraph {
 
 // Appends "<field> = <value>. Violated constraint: <constraint>" on its own line.
 template <typename T>
@@ -28,4 +28,4 @@ void AddViolation(std::ostringstream& out, std::string_view field, const T& valu
   out << ". Violated constraint: " << constraint;
 }
 
-}  // namespace navgraph::perception
+}  // namespace navgraph
