@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   double duration = 0, scale_error = 0.0, yaw_drift_deg_per_m = 0.0;
   bool keep_people = false, no_icp = false, no_loops = false, no_carve = false;
   bool point_to_point = false, no_deskew = false;
-  double icp_voxel = 0.25, keyframe_distance = 1.0;
+  double icp_voxel = 0.25, keyframe_distance = 2.0;
   std::string kernel = "gm";
   app.add_option("sim", sim_dir, "Directory of navgraph sim's output")->required();
   app.add_option("--duration", duration, "Seconds of the log (0 = all)");
