@@ -310,8 +310,12 @@ int Evaluate(const EvalArgs& args) {
     rc.title = "navgraph eval: " + run.filename().string();
     RenderLayers layers;
     if (dynamic) layers.flagged = dynamic->pedestrian_indices;
+    // Drawn in the truth's frame: the estimate moved by the alignment, as the map was.
+    std::vector<TrajectoryPoint> aligned = estimate;
+    for (auto& p : aligned)
+      p = TrajectoryPoint::FromPose(p.stamp_ns, tr.alignment_transform * p.pose());
     try {
-      RenderMapTopDown(args.png, map.points, estimate, truth, rc, layers);
+      RenderMapTopDown(args.png, map.points, aligned, truth, rc, layers);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "navgraph eval: %s\n", e.what());
       return kOutputFailed;
