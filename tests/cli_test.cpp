@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "io/cloud_io.hpp"
+#include "support/process.hpp"
 
 namespace navgraph {
 namespace {
@@ -22,38 +23,13 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = testing_support::RunResult;
+using testing_support::Slurp;
 
 // Runs the binary with arguments (no shell), capturing stdout and stderr.
 Result Navgraph(const std::vector<std::string>& args) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "navgraph_cli_test";
-  fs::create_directories(dir);
-  // ctest runs tests as parallel processes: one pair of capture files per process.
-  const std::string tag = std::to_string(getpid());
-  const fs::path out = dir / ("stdout." + tag), err = dir / ("stderr." + tag);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen(out.c_str(), "w", stdout);
-    freopen(err.c_str(), "w", stderr);
-    std::vector<char*> argv{const_cast<char*>(NAVGRAPH_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(NAVGRAPH_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  return testing_support::Run(NAVGRAPH_BINARY, args,
+                              fs::path(::testing::TempDir()) / "navgraph_cli_test");
 }
 
 const std::string kGraph = std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/ground_removal.yaml";

@@ -11,5 +11,6 @@ navgraph_add_test(mapping_map_io_render_test map_io_render_test.cpp
 target_include_directories(mapping_map_io_render_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # `navgraph eval` end to end on a tiny synthetic run in the small scenario's world.
 navgraph_add_test(mapping_eval_cli_test eval_cli_test.cpp
-  LIBS navgraph::mapping_eval navgraph::io navgraph::sim_core nlohmann_json::nlohmann_json)
+  LIBS navgraph::mapping_eval navgraph::io navgraph::sim_core nlohmann_json::nlohmann_json
+    navgraph_test_support)
 add_dependencies(mapping_eval_cli_test navgraph)

@@ -18,6 +18,7 @@
 #include "navgraph/msgs/messages.hpp"
 #include "sim/core/scenario.hpp"
 #include "sim/core/simulator.hpp"
+#include "support/process.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -26,35 +27,12 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using ::testing::HasSubstr;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = testing_support::RunResult;
+using testing_support::Slurp;
 
 Result Navgraph(const std::vector<std::string>& args) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("navgraph_eval_cli_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(NAVGRAPH_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(NAVGRAPH_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  return testing_support::Run(NAVGRAPH_BINARY, args,
+                              fs::path(::testing::TempDir()) / "navgraph_eval_cli");
 }
 
 constexpr int64_t kT0 = 1780304400'000000000LL;

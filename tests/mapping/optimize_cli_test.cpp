@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "mapping/pose_graph_io.hpp"
+#include "support/process.hpp"
 
 namespace navgraph {
 namespace {
@@ -19,17 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = testing_support::RunResult;
+using testing_support::Slurp;
 
 fs::path TempDir() {
   const fs::path d =
@@ -40,20 +32,7 @@ fs::path TempDir() {
 
 // Runs the binary with arguments (no shell), capturing stdout and stderr.
 Result Navgraph(const std::vector<std::string>& args) {
-  const fs::path dir = TempDir();
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(NAVGRAPH_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(NAVGRAPH_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+  return testing_support::Run(NAVGRAPH_BINARY, args, TempDir());
 }
 
 const std::string kTiny = std::string(NAVGRAPH_DATA_DIR) + "/posegraphs/tinyGrid3D.g2o";

@@ -11,6 +11,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,41 @@ inline int Wait(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// What a finished child process printed and returned.
+struct RunResult {
+  int code = -1;  // exit code, -1 when it did not exit normally
+  std::string out, err;
+};
+
+// The whole of a (text) file, "" when it cannot be read.
+inline std::string Slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs binary with args (no shell) and waits, capturing stdout and stderr in files under
+// scratch (one pair per calling process: ctest runs tests as parallel processes).
+inline RunResult Run(const std::string& binary, const std::vector<std::string>& args,
+                     const std::filesystem::path& scratch) {
+  std::filesystem::create_directories(scratch);
+  const std::string tag = std::to_string(getpid());
+  const std::filesystem::path out = scratch / ("stdout." + tag), err = scratch / ("stderr." + tag);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(binary.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(binary.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
 }
 
 }  // namespace navgraph::testing_support
