@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "io/cloud_io.hpp"
 #include "mapping/pose_graph_io.hpp"
@@ -13,6 +14,7 @@
 #include "navgraph/engine/registry.hpp"
 #include "register_all.hpp"
 #include "support/fake_context.hpp"
+#include "support/process.hpp"
 
 namespace navgraph {
 namespace {
@@ -133,6 +135,34 @@ TEST_F(MappingNodes, RefusesInconsistentParametersAndNonFinitePoses) {
   FakeContext empty("mapper", {Msg(std::make_shared<msgs::PointCloud>()), Msg(Odom(0, 0))});
   node->Process(empty);
   EXPECT_NE(empty.Out<msgs::PoseStamped>(0), nullptr);
+}
+
+// graphs/sim_mapping.yaml end to end: the simulator in the graph, the whole perception, the
+// mapper; 20 s of the small scenario (≈ 28 m of driving).
+TEST(SimMappingGraph, BuildsAMapFromTheSimulatorInTheGraph) {
+  const fs::path dir = fs::temp_directory_path() / "navgraph_sim_mapping_test";
+  fs::remove_all(dir);
+  const auto r =
+      testing_support::Run(NAVGRAPH_BINARY,
+                           {"run", std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/sim_mapping.yaml",
+                            "--out", dir.string(), "-q"},
+                           dir / "scratch");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream json(dir / "mapping.json");
+  std::stringstream text;
+  text << json.rdbuf();
+  EXPECT_NE(text.str().find("\"keyframes\""), std::string::npos);
+  const auto trajectory = mapping::ReadTum(dir / "trajectory.tum");
+  ASSERT_GE(trajectory.size(), 8u);
+  double path = 0;
+  for (size_t i = 1; i < trajectory.size(); ++i)
+    path += (trajectory[i].position - trajectory[i - 1].position).norm();
+  EXPECT_GT(path, 15.0);
+  EXPECT_LT(path, 40.0);
+  EXPECT_GT(io::ReadPcd(dir / "map" / "map.pcd").size(), 10000u);
+  const auto graph = mapping::ReadG2o((dir / "pose_graph.g2o").string());
+  EXPECT_EQ(graph.graph3d.NumVertices(), int(trajectory.size()));
+  fs::remove_all(dir);
 }
 
 }  // namespace
