@@ -151,9 +151,7 @@ struct Mapper::State {
   std::vector<int64_t> stamps;
   std::vector<Eigen::Isometry3d> odometry;  // the keyframes' odometry poses
   Eigen::Isometry3d last_odometry = Eigen::Isometry3d::Identity();
-  bool has_input = false;
   int edges_since_optimize = 0;
-  int loop_edges_since_optimize = 0;
   int cooldown = 0;
 
   State(const MapperConfig& c) : map(c.map), selector(c.keyframes) {}
@@ -179,7 +177,6 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
   MapperStep step;
   ++stats_.revolutions;
   s.last_odometry = odom_sensor;
-  s.has_input = true;
   if (!s.selector.Accept(stamp_ns, odom_sensor)) return step;
   step.keyframe = true;
   const auto index = static_cast<uint32_t>(s.places.size());
@@ -300,7 +297,6 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
                     IcpInformation(fine, config_.icp_edges.effective_correspondences),
                     RobustKernel::Cauchy(config_.loops.kernel_delta));
     ++stats_.loops_added;
-    ++s.loop_edges_since_optimize;
     ++s.edges_since_optimize;
     return 1;  // one loop edge per keyframe
   }
@@ -313,7 +309,6 @@ void Mapper::Optimize() {
   stats_.last_summary = s.graph.Optimize(config_.optimizer);
   ++stats_.optimizations;
   s.edges_since_optimize = 0;
-  s.loop_edges_since_optimize = 0;
   for (size_t i = 0; i < s.places.size(); ++i) {
     const Eigen::Isometry3d pose = s.graph.Estimate(static_cast<int>(i));
     s.places[i].position = pose.translation();
