@@ -2,8 +2,9 @@
 # Installs what is needed, builds, and runs every test (unit, graph, CLI,
 # find_package) with ctest. Before that, the tests of the engine and of every parser of
 # outside bytes (MCAP, pcap, HDL-32E packets, NMEA, odometry lines, OpenStreetMap files,
-# simulator scenarios, classifier models, map_server grids) and the simulated HDL-32E run once more under
-# AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/); set
+# simulator scenarios, classifier models, map_server grids, keyframe indexes) and the
+# simulated HDL-32E run once more under AddressSanitizer + UndefinedBehaviorSanitizer
+# (build-asan/); set
 # NAVGRAPH_SKIP_SANITIZERS=1 to leave that pass out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +17,7 @@ if [ "${NAVGRAPH_SKIP_SANITIZERS:-0}" != 1 ]; then
   asan_tests="loader_test runtime_test record_replay_test codec_test mcap_test
     velodyne_hdl32e_test velodyne_pcap_test nmea_test odometry_test
     osm_world_test sim_scenario_test sim_lidar_test perception_svm_classifier_test grid_io_test
-    mapping_tum_test mapping_pose_graph_io_test mapping_map_builder_test"
+    mapping_tum_test mapping_pose_graph_io_test mapping_map_builder_test mapping_keyframe_io_test"
   NAVGRAPH_BUILD_DIR=build-asan NAVGRAPH_BUILD_TARGETS="$(echo $asan_tests)" \
     bash scripts/build.sh -DNAVGRAPH_SANITIZE=address,undefined -DNAVGRAPH_BUILD_BENCH=OFF \
     > build-asan/build.log 2>&1 || { tail -50 build-asan/build.log; exit 1; }

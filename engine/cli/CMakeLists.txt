@@ -5,6 +5,9 @@ target_link_libraries(navgraph PRIVATE navgraph::engine navgraph::log navgraph::
 # navgraph eval (docs/mapping-eval.md)
 target_sources(navgraph PRIVATE eval_command.cpp)
 target_link_libraries(navgraph PRIVATE navgraph::mapping_eval navgraph::mapping_render)
+# navgraph merge (docs/mapping-merge.md)
+target_sources(navgraph PRIVATE merge_command.cpp)
+target_link_libraries(navgraph PRIVATE navgraph::mapping_merge navgraph::mapping_tum)
 target_compile_definitions(navgraph PRIVATE NAVGRAPH_VERSION="${PROJECT_VERSION}")
 navgraph_set_target_properties(navgraph)
 # The binary sits at the top of the build tree: build/navgraph.

@@ -1,5 +1,6 @@
 #include "eval_command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -87,12 +88,16 @@ void PrintStats(const char* name, const ErrorStats& s, const char* unit, double 
 
 int Evaluate(const EvalArgs& args) {
   const auto t_start = std::chrono::steady_clock::now();
-  const fs::path run = args.run_dir, truth_dir = args.truth_dir;
+  const fs::path run = args.run_dir;
   if (!fs::is_directory(run)) throw InputError(run.string() + ": no such run directory");
-  if (!fs::is_directory(truth_dir / "ground_truth"))
-    throw InputError(truth_dir.string() +
-                     ": not a simulator output (no ground_truth/; the directory of navgraph sim "
-                     "--out)");
+  if (args.truth_dirs.empty()) throw InputError("--truth DIR is required");
+  std::vector<fs::path> truth_dirs(args.truth_dirs.begin(), args.truth_dirs.end());
+  for (const auto& dir : truth_dirs)
+    if (!fs::is_directory(dir / "ground_truth"))
+      throw InputError(dir.string() +
+                       ": not a simulator output (no ground_truth/; the directory of navgraph "
+                       "sim --out)");
+  const fs::path truth_dir = truth_dirs.front();  // the world (scenario) is the first's
   const auto alignment = ParseAlignment(args.align);
   if (!alignment) throw InputError("--align " + args.align + ": expected none, se3 or first");
   if (args.truth_frame != "base" && args.truth_frame != "lidar" && args.truth_frame != "auto")
@@ -102,6 +107,11 @@ int Evaluate(const EvalArgs& args) {
   json& inputs = report["inputs"];
   inputs["run_dir"] = fs::absolute(run).string();
   inputs["truth_dir"] = fs::absolute(truth_dir).string();
+  if (truth_dirs.size() > 1) {
+    json all = json::array();
+    for (const auto& dir : truth_dirs) all.push_back(fs::absolute(dir).string());
+    inputs["truth_dirs"] = all;
+  }
 
   // Trajectories.
   const fs::path est_path =
@@ -112,6 +122,35 @@ int Evaluate(const EvalArgs& args) {
   if (estimate.empty()) throw InputError(est_path.string() + ": the trajectory has no poses");
   const fs::path base_path = truth_dir / "ground_truth" / "trajectory.tum";
   const fs::path lidar_path = truth_dir / "ground_truth" / "lidar.tum";
+  // One truth, or the truths of several runs joined in time order; a new run starts a new
+  // stretch of the trajectory (no RPE pair or segment spans two runs).
+  std::vector<int64_t> run_starts;
+  const auto read_truth = [&](const char* name) {
+    std::vector<std::pair<int64_t, int64_t>> spans;
+    std::vector<TrajectoryPoint> all;
+    for (const auto& dir : truth_dirs) {
+      std::vector<TrajectoryPoint> one = ReadTum(dir / "ground_truth" / name);
+      if (one.empty())
+        throw InputError((dir / "ground_truth" / name).string() + ": the trajectory has no poses");
+      spans.emplace_back(one.front().stamp_ns, one.back().stamp_ns);
+      all.insert(all.end(), one.begin(), one.end());
+    }
+    std::vector<size_t> order(spans.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spans[a] < spans[b]; });
+    run_starts.clear();
+    for (size_t k = 1; k < order.size(); ++k) {
+      if (spans[order[k]].first <= spans[order[k - 1]].second)
+        throw InputError(truth_dirs[order[k - 1]].string() + " and " +
+                         truth_dirs[order[k]].string() +
+                         ": the runs overlap in time (a merged map's runs must not)");
+      run_starts.push_back(spans[order[k]].first);
+    }
+    std::stable_sort(
+        all.begin(), all.end(),
+        [](const TrajectoryPoint& a, const TrajectoryPoint& b) { return a.stamp_ns < b.stamp_ns; });
+    return all;
+  };
   std::string frame = args.truth_frame;
   TrajectoryEvalConfig tconfig;
   tconfig.alignment = *alignment;
@@ -120,7 +159,7 @@ int Evaluate(const EvalArgs& args) {
   std::vector<TrajectoryPoint> truth;
   if (frame == "auto") {
     // The ground truth whose pose at the estimate's first associated stamp is nearer.
-    const auto base = ReadTum(base_path), lidar = ReadTum(lidar_path);
+    const auto base = read_truth("trajectory.tum"), lidar = read_truth("lidar.tum");
     double d_base = INFINITY, d_lidar = INFINITY;
     for (const auto& p : estimate) {
       const auto b = TruthAt(base, p.stamp_ns, tconfig), l = TruthAt(lidar, p.stamp_ns, tconfig);
@@ -132,7 +171,7 @@ int Evaluate(const EvalArgs& args) {
     frame = d_lidar < d_base ? "lidar" : "base";
     truth = frame == "lidar" ? lidar : base;
   } else {
-    truth = ReadTum(frame == "lidar" ? lidar_path : base_path);
+    truth = read_truth(frame == "lidar" ? "lidar.tum" : "trajectory.tum");
   }
   const fs::path truth_path = frame == "lidar" ? lidar_path : base_path;
   if (truth.empty()) throw InputError(truth_path.string() + ": the trajectory has no poses");
@@ -144,6 +183,7 @@ int Evaluate(const EvalArgs& args) {
   inputs["interpolate"] = tconfig.interpolate;
   inputs["max_interpolation_gap_s"] = tconfig.max_interpolation_gap;
 
+  tconfig.run_starts_ns = run_starts;
   const auto t_traj = std::chrono::steady_clock::now();
   const TrajectoryEvalResult tr = EvaluateTrajectory(estimate, truth, tconfig);
   if (!tr.ok)
@@ -255,9 +295,18 @@ int Evaluate(const EvalArgs& args) {
     j["per_class"] = classes;
 
     const fs::path actors_path = truth_dir / "ground_truth" / "actors.csv";
-    if (fs::exists(actors_path)) {
+    bool have_actors = true;
+    for (const auto& dir : truth_dirs)
+      have_actors &= fs::exists(dir / "ground_truth" / "actors.csv");
+    if (have_actors) {
       const auto t_dyn = std::chrono::steady_clock::now();
-      const auto actors = ReadActorsCsv(actors_path);
+      // Every run's actors; ids made unique across runs (their crowds are different people).
+      std::vector<ActorSample> actors;
+      for (size_t r = 0; r < truth_dirs.size(); ++r) {
+        auto one = ReadActorsCsv(truth_dirs[r] / "ground_truth" / "actors.csv");
+        for (auto& a : one) a.id += uint32_t(r) * 1'000'000u;
+        actors.insert(actors.end(), one.begin(), one.end());
+      }
       std::vector<float> dist(closest.size());
       for (size_t i = 0; i < closest.size(); ++i) dist[i] = closest[i].distance;
       const DynamicPointsConfig dconfig;

@@ -5,12 +5,15 @@
 // map (paper Sec. 5; docs/mapping-eval.md).
 
 #include <string>
+#include <vector>
 
 namespace navgraph::cli {
 
 struct EvalArgs {
-  std::string run_dir;               // the mapping run: map.pcd|map.ply|map_tiles/, trajectory.tum
-  std::string truth_dir;             // the simulator's --out: ground_truth/, summary.json
+  std::string run_dir;  // the mapping run: map.pcd|map.ply|map_tiles/, trajectory.tum
+  // The simulator's --out (ground_truth/, summary.json); several for a merged map of several
+  // runs (navgraph merge), which must not overlap in time and share one world.
+  std::vector<std::string> truth_dirs;
   std::string map;                   // "" = RUN/map.pcd, RUN/map.ply or RUN/map_tiles/
   bool no_map = false;               // trajectory metrics only
   std::string trajectory;            // "" = RUN/trajectory.tum

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "eval_command.hpp"
+#include "merge_command.hpp"
 #include "navgraph/engine/graph_spec.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/engine/runtime.hpp"
@@ -516,6 +517,9 @@ int main(int argc, char** argv) {
   navgraph::cli::OptimizeArgs optimize_args;
   auto* optimize = navgraph::cli::AddOptimizeCommand(app, &optimize_args);
 
+  navgraph::cli::MergeArgs merge_args;
+  auto* merge = navgraph::cli::AddMergeCommand(app, &merge_args);
+
   navgraph::cli::EvalArgs eval_args;
   auto* eval = app.add_subcommand(
       "eval",
@@ -523,8 +527,9 @@ int main(int argc, char** argv) {
       "error, pedestrian points left in the map (docs/mapping-eval.md)");
   eval->add_option("run", eval_args.run_dir, "Mapping run directory (map, trajectory.tum)")
       ->required();
-  eval->add_option("--truth", eval_args.truth_dir,
-                   "Simulator output directory (navgraph sim --out)")
+  eval->add_option("--truth", eval_args.truth_dirs,
+                   "Simulator output directory (navgraph sim --out); several for a merged map "
+                   "(navgraph merge) of several runs")
       ->required();
   eval->add_option("--map", eval_args.map,
                    "Map: PCD/PLY file or directory of tiles (default RUN/map.pcd, map.ply, "
@@ -583,6 +588,7 @@ int main(int argc, char** argv) {
   if (*train_svm) return navgraph::cli::RunTrainSvm(svm_args);
   if (*optimize) return navgraph::cli::RunOptimize(optimize_args);
   if (*eval) return navgraph::cli::RunEval(eval_args);
+  if (*merge) return navgraph::cli::RunMerge(merge_args);
 
   if (*validate) {
     const auto options = MakeLoadOptions(sets, out_dir);

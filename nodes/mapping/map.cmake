@@ -1,6 +1,6 @@
 # The voxel map and the map builder (paper Sec. 2.3, 5); docs/mapping-map.md.
 navgraph_add_library(NAME mapping_map
-  SOURCES mapping/voxel_map.cpp mapping/map_builder.cpp
+  SOURCES mapping/voxel_map.cpp mapping/map_builder.cpp mapping/keyframe_io.cpp
   PUBLIC_LINK navgraph::msgs Eigen3::Eigen
   PRIVATE_LINK navgraph::io
   INCLUDE_DIRS ${NODES_INCLUDE})

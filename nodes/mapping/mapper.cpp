@@ -37,15 +37,17 @@ Info6 OdometryInformation(const OdometryNoise& n, double distance) {
   return ToG2oInformation(over_rotation_vector.asDiagonal().toDenseMatrix());
 }
 
-// ICP's information rescaled to `effective` correspondences, symmetrised and made
-// positive definite (a degenerate direction keeps a tiny weight, not zero).
-Info6 IcpInformation(const IcpResult& r, double effective) {
+}  // namespace
+
+Info6 IcpEdgeInformation(const IcpResult& r, double effective) {
   Info6 info = r.information * (effective / std::max<double>(1.0, double(r.correspondences)));
   info = 0.5 * (info + info.transpose()).eval();
   const double floor = 1e-6 * std::max(1.0, info.diagonal().maxCoeff());
   info.diagonal().array() += floor;
   return ToG2oInformation(info);
 }
+
+namespace {
 
 bool Finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
 
@@ -65,14 +67,15 @@ void AppendPrefixed(std::ostringstream& out, const std::string& prefix, const st
   }
 }
 
-// The clouds of keyframes [first, last] in the frame of keyframe `frame`, at the graph's
-// current estimates.
-std::vector<msgs::Point> Submap(const PoseGraph3D& graph,
-                                const std::vector<MapBuilder::Keyframe>& keyframes, int first,
-                                int last, int frame) {
+}  // namespace
+
+std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
+                                        const std::vector<MapBuilder::Keyframe>& keyframes,
+                                        int first, int last, int frame) {
   std::vector<msgs::Point> out;
   const Eigen::Isometry3d to_frame = graph.Estimate(frame).inverse();
-  for (int k = std::max(0, first); k <= last; ++k) {
+  const int end = std::min(last, static_cast<int>(keyframes.size()) - 1);
+  for (int k = std::max(0, first); k <= end; ++k) {
     const Eigen::Isometry3d t = to_frame * graph.Estimate(k);
     const Eigen::Matrix3f r = t.rotation().cast<float>();
     const Eigen::Vector3f o = t.translation().cast<float>();
@@ -86,8 +89,6 @@ std::vector<msgs::Point> Submap(const PoseGraph3D& graph,
   }
   return out;
 }
-
-}  // namespace
 
 MapperConfig::MapperConfig() {
   icp_edges.cloud.voxel_size = 0.25;
@@ -196,9 +197,10 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
       // Against a local map of the last keyframes (in the previous one's frame): denser and
       // wider than one scan, so that the ring pattern of a single revolution does not bias
       // the match (docs/mapping.md).
-      const PreparedCloud target(Submap(s.graph, s.map.keyframes(),
-                                        id - config_.icp_edges.submap_keyframes, id - 1, id - 1),
-                                 config_.icp_edges.cloud, Prepare::kTreeAndNormals);
+      const PreparedCloud target(
+          KeyframeSubmap(s.graph, s.map.keyframes(), id - config_.icp_edges.submap_keyframes,
+                         id - 1, id - 1),
+          config_.icp_edges.cloud, Prepare::kTreeAndNormals);
       const IcpResult r = Align(target, prepared, odom_delta, config_.icp_edges.icp);
       step.icp_status = r.status;
       const bool usable =
@@ -211,7 +213,7 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
         estimate = Normalized(previous * delta);
         s.graph.AddVertex(id, estimate);
         s.graph.AddEdge(id - 1, id, delta,
-                        IcpInformation(r, config_.icp_edges.effective_correspondences));
+                        IcpEdgeInformation(r, config_.icp_edges.effective_correspondences));
       } else {
         ++stats_.odometry_only;
       }
@@ -268,8 +270,8 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     // The submap around the candidate, in the candidate's frame at the current estimates.
     const Eigen::Isometry3d to_candidate = s.graph.Estimate(static_cast<int>(c)).inverse();
     const int n = config_.loops.submap_neighbours;
-    const std::vector<msgs::Point> submap =
-        Submap(s.graph, keyframes, int(c) - n, std::min<int>(int(query) - 1, int(c) + n), int(c));
+    const std::vector<msgs::Point> submap = KeyframeSubmap(
+        s.graph, keyframes, int(c) - n, std::min<int>(int(query) - 1, int(c) + n), int(c));
     const Eigen::Isometry3d guess = Normalized(to_candidate * query_pose);
     // Sec. 5.3: verified by ICP, coarse then fine, from the current estimate.
     const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, Prepare::kTreeAndNormals);
@@ -294,7 +296,7 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
       continue;
     }
     s.graph.AddEdge(static_cast<int>(c), static_cast<int>(query), Normalized(fine.t_target_source),
-                    IcpInformation(fine, config_.icp_edges.effective_correspondences),
+                    IcpEdgeInformation(fine, config_.icp_edges.effective_correspondences),
                     RobustKernel::Cauchy(config_.loops.kernel_delta));
     ++stats_.loops_added;
     ++s.edges_since_optimize;

@@ -106,6 +106,18 @@ struct MapperStats {
   Summary last_summary;  // of the last optimisation
 };
 
+// ICP's information (icp.hpp: over [δt; δθ], every correspondence independent) rescaled
+// to `effective` correspondences, symmetrised, floored to positive definite (a degenerate
+// direction keeps a tiny weight), and converted to g2o's error (D·Ω·D): the information
+// of an ICP edge of the pose graph.
+Eigen::Matrix<double, 6, 6> IcpEdgeInformation(const IcpResult& result, double effective);
+
+// The clouds of keyframes [first, last] (clamped to the vector) in the frame of keyframe
+// `frame`, at the graph's current estimates; vertex id k is keyframes[k].
+std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
+                                        const std::vector<MapBuilder::Keyframe>& keyframes,
+                                        int first, int last, int frame);
+
 class Mapper {
  public:
   explicit Mapper(const MapperConfig& config = {});  // throws std::invalid_argument

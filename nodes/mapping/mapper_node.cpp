@@ -7,6 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "mapping/keyframe_io.hpp"
 #include "mapping/map_render.hpp"
 #include "mapping/mapper.hpp"
 #include "mapping/pose_graph_io.hpp"
@@ -36,6 +37,7 @@ struct MapperNodeConfig {
   double mount_x = 0.0, mount_y = 0.0, mount_z = 0.0, mount_yaw = 0.0;
   std::string path;  // "" = no files
   bool png = true;
+  bool keyframes = true;
 
   MapperConfig ToMapperConfig() const {
     MapperConfig m;
@@ -95,9 +97,12 @@ const engine::ConfigBinder<MapperNodeConfig>& Binder() {
                Between(-M_PI, M_PI))
         .Param("path", &C::path, "",
                "Directory of the outputs written at the end (\"\" = none): map/ (PCD, PLY, "
-               "tiles), trajectory.tum, lidar_trajectory.tum, pose_graph.g2o, map.png, "
-               "mapping.json")
-        .Param("png", &C::png, "", "Also write map.png (top-down map with the trajectory)");
+               "tiles), trajectory.tum, lidar_trajectory.tum, pose_graph.g2o, keyframes/, "
+               "map.png, mapping.json")
+        .Param("png", &C::png, "", "Also write map.png (top-down map with the trajectory)")
+        .Param("keyframes", &C::keyframes, "",
+               "Also write keyframes/ (each keyframe's cloud and pose), which navgraph merge "
+               "needs to merge this run's map with others");
     return b;
   }();
   return binder;
@@ -177,6 +182,8 @@ class MapperNode : public engine::Node {
     WriteTum(dir / "trajectory.tum", base, "mapping.mapper: keyframes, robot base, map frame");
     WriteTum(dir / "lidar_trajectory.tum", lidar, "mapping.mapper: keyframes, sensor, map frame");
     WriteG2o((dir / "pose_graph.g2o").string(), mapper_.graph());
+    if (config_.keyframes)
+      WriteKeyframes(dir / "keyframes", mount_, mapper_.map_builder().keyframes());
     if (config_.png) {
       std::vector<Eigen::Vector3f> points;
       std::vector<float> intensity;

@@ -61,6 +61,10 @@ std::string Validate(const TrajectoryEvalConfig& c) {
       AddViolation(out, ("rpe_distances[" + std::to_string(i) + "]").c_str(), c.rpe_distances[i],
                    "0 < distance");
   if (c.rpe_step < 1) AddViolation(out, "rpe_step", c.rpe_step, "1 <= rpe_step");
+  for (size_t i = 1; i < c.run_starts_ns.size(); ++i)
+    if (c.run_starts_ns[i] <= c.run_starts_ns[i - 1])
+      AddViolation(out, ("run_starts_ns[" + std::to_string(i) + "]").c_str(), c.run_starts_ns[i],
+                   "run_starts_ns increasing");
   return out.str();
 }
 
@@ -209,9 +213,17 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
   r.alignment_transform = T;
 
   // Distance travelled along the truth, for the % figures and the segments.
+  // The run of each pose (config.run_starts_ns): pairs and segments stay within one.
+  std::vector<size_t> run(a.size(), 0);
+  for (size_t i = 0; i < a.size(); ++i)
+    run[i] = size_t(
+        std::upper_bound(config.run_starts_ns.begin(), config.run_starts_ns.end(), a[i].stamp_ns) -
+        config.run_starts_ns.begin());
   std::vector<double> dist(a.size(), 0.0);
   for (size_t i = 1; i < a.size(); ++i)
-    dist[i] = dist[i - 1] + (a[i].truth.translation() - a[i - 1].truth.translation()).norm();
+    dist[i] = dist[i - 1] + (run[i] == run[i - 1]
+                                 ? (a[i].truth.translation() - a[i - 1].truth.translation()).norm()
+                                 : 0.0);
   r.matched_path_length = dist.back();
 
   // ATE (evo APE, translation and rotation parts): E_i = Q_i^-1 T P_i.
@@ -232,6 +244,7 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
   // RPE per frame (evo rpe, delta 1 frame).
   std::vector<double> rt, rr;
   for (size_t i = 0; i + 1 < a.size(); ++i) {
+    if (run[i] != run[i + 1]) continue;
     const Eigen::Isometry3d dq = a[i].truth.inverse() * a[i + 1].truth;
     const Eigen::Isometry3d dp = a[i].estimate.inverse() * a[i + 1].estimate;
     const Eigen::Isometry3d e = dq.inverse() * dp;
@@ -250,8 +263,9 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
     size_t j = 0;
     for (size_t i = 0; i < a.size(); i += static_cast<size_t>(config.rpe_step)) {
       j = std::max(j, i);
-      while (j < a.size() && dist[j] - dist[i] < d) ++j;
-      if (j >= a.size()) break;  // no later start reaches d either
+      while (j < a.size() && run[j] == run[i] && dist[j] - dist[i] < d) ++j;
+      if (j >= a.size()) break;        // no later start reaches d either
+      if (run[j] != run[i]) continue;  // the rest of this run is shorter than d
       const Eigen::Isometry3d dq = a[i].truth.inverse() * a[j].truth;
       const Eigen::Isometry3d dp = a[i].estimate.inverse() * a[j].estimate;
       const Eigen::Isometry3d e = dq.inverse() * dp;

@@ -60,6 +60,10 @@ struct TrajectoryEvalConfig {
   std::vector<double> rpe_distances = {10.0, 100.0};
   // Every rpe_step-th pose starts a segment (KITTI's devkit uses 10 at 10 Hz = 1 s).
   int rpe_step = 1;
+  // Stamps at which a new run begins (increasing), when the trajectory is several runs'
+  // (a merged map's): no RPE pair or segment spans a run's start, and the path length
+  // does not bridge the gap. Empty: one run.
+  std::vector<int64_t> run_starts_ns;
 };
 
 // "" if usable, else one "<field> = <value>. Violated constraint: <constraint>" per line.

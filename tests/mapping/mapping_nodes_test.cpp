@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "io/cloud_io.hpp"
+#include "mapping/merge.hpp"
 #include "mapping/pose_graph_io.hpp"
 #include "mapping/tum.hpp"
 #include "navgraph/engine/registry.hpp"
@@ -102,7 +103,7 @@ TEST_F(MappingNodes, EmitsPosesAndPathsAndWritesEveryOutputAtClose) {
   FakeContext close_ctx("mapper", {});
   node->Close(close_ctx);
   for (const char* f : {"map/map.pcd", "map/map.ply", "trajectory.tum", "lidar_trajectory.tum",
-                        "pose_graph.g2o", "map.png", "mapping.json"}) {
+                        "pose_graph.g2o", "keyframes/index.txt", "map.png", "mapping.json"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   const auto trajectory = mapping::ReadTum(dir / "trajectory.tum");
@@ -117,6 +118,13 @@ TEST_F(MappingNodes, EmitsPosesAndPathsAndWritesEveryOutputAtClose) {
   EXPECT_EQ(graph.dimension, 3);
   EXPECT_EQ(graph.graph3d.NumVertices(), paths);
   EXPECT_GT(io::ReadPcd(dir / "map" / "map.pcd").size(), 1000u);
+  // What navgraph merge reads: every keyframe with its graph vertex, posed as optimised.
+  const mapping::MapRun run = mapping::ReadMapRun(dir);
+  ASSERT_EQ(int(run.keyframes.keyframes.size()), paths);
+  const Eigen::Vector3d sensor = run.keyframes.keyframes.back().pose.translation();
+  EXPECT_NEAR(sensor.x(), last.position.x(), 1e-4);  // mount_z 1.5: the sensor above the base
+  EXPECT_NEAR(sensor.z(), last.position.z() + 1.5, 1e-4);
+  EXPECT_FALSE(run.keyframes.keyframes.back().cloud.empty());
   fs::remove_all(dir);
 }
 

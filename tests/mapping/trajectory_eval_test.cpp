@@ -236,6 +236,36 @@ TEST(TrajectoryEval, ShortTrajectoryHasNoLongSegments) {
   EXPECT_EQ(r.rpe_segments[1].segments, 0u);
 }
 
+TEST(TrajectoryEval, RunsOfAMergedTrajectoryAreNotBridged) {
+  // Two 60 s runs an hour apart; the second run's estimate is shifted by 5 m as a whole.
+  // Joined without run starts, the jump between them is an RPE pair and path length;
+  // with run_starts_ns it is neither.
+  const auto t1 = Truth(60);
+  auto t2 = Transformed(Truth(60), SomeTransform());
+  for (auto& p : t2) p.stamp_ns += 3600'000000000LL;
+  std::vector<TrajectoryPoint> truth = t1, estimate = t1;
+  truth.insert(truth.end(), t2.begin(), t2.end());
+  for (const auto& p : t2) {
+    TrajectoryPoint q = p;
+    q.position += Eigen::Vector3d(5, 0, 0);
+    estimate.push_back(q);
+  }
+  TrajectoryEvalConfig c;
+  const auto joined = EvaluateTrajectory(estimate, truth, c);
+  ASSERT_TRUE(joined.ok);
+  EXPECT_GT(joined.rpe_translation.max, 4.9);
+  c.run_starts_ns = {t2.front().stamp_ns};
+  const auto r = EvaluateTrajectory(estimate, truth, c);
+  ASSERT_TRUE(r.ok);
+  EXPECT_LT(r.rpe_translation.max, 1e-6);  // within each run the estimate is exact
+  EXPECT_NEAR(r.matched_path_length, PathLength(t1) + PathLength(t2), 1e-6);
+  EXPECT_LT(r.rpe_segments[0].translation.max, 1e-6);
+  EXPECT_GT(r.rpe_segments[0].segments, 0u);
+  EXPECT_NEAR(r.ate_translation.max, 5.0, 1e-9);  // the shift itself is an ATE error
+  c.run_starts_ns = {5, 4};
+  EXPECT_NE(Validate(c).find("run_starts_ns[1] = 4"), std::string::npos) << Validate(c);
+}
+
 TEST(ErrorStats, KnownValues) {
   const ErrorStats s = ComputeStats({1, 2, 3, 4});
   EXPECT_EQ(s.count, 4u);
