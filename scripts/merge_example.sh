@@ -23,7 +23,7 @@ for k in 1 2 3; do
   build/navgraph sim "graphs/scenarios/merge/run$k.yaml" --out "$out/sim/run$k" --no-pcap
   build/navgraph run graphs/mapping.yaml --replay "$out/sim/run$k/sensors.mcap" --fast \
     --out "$out/run$k"
-  build/navgraph eval "$out/run$k" --truth "$out/sim/run$k" --align first --quiet
+  build/navgraph eval "$out/run$k" --truth "$out/sim/run$k" --align se3 --quiet
   truths+=("$out/sim/run$k")
 done
 build/navgraph merge "$out/run1" "$out/run2" "$out/run3" --out "$out/merged"

@@ -27,7 +27,7 @@ rm -rf "$out"
 build/navgraph sim graphs/scenarios/default.yaml --out "$out/sim" $pcap
 build/navgraph run graphs/mapping.yaml --replay "$out/sim/sensors.mcap" --fast \
   --out "$out/mapping" --profile
-build/navgraph eval "$out/mapping" --truth "$out/sim" --align first --png "$out/mapping/eval.png"
+build/navgraph eval "$out/mapping" --truth "$out/sim" --align se3 --png "$out/mapping/eval.png"
 echo
 echo "outputs in $out:"
 ls "$out" "$out/sim" "$out/sim/ground_truth" "$out/mapping" "$out/mapping/map"

@@ -135,7 +135,10 @@ int Merge(const MergeArgs& args) {
                        {"source_keypoints", m.global.source_keypoints},
                        {"correspondences", m.global.correspondences},
                        {"inliers", m.global.inliers},
-                       {"iterations", m.global.iterations},
+                       {"hypotheses", m.global.iterations},
+                       {"hypotheses_verified", m.global.hypotheses_verified},
+                       {"overlap", m.global.overlap},
+                       {"runner_up_overlap", m.global.runner_up_overlap},
                        {"seconds", m.global.seconds},
                        {"t_target_source", PoseJson(m.global.t_target_source)}};
       j["coarse_icp"] = IcpJson(m.coarse);

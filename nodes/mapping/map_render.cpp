@@ -49,6 +49,7 @@ std::string Validate(const RenderConfig& c) {
   if (c.trajectory_thickness < 1 || c.trajectory_thickness > 20)
     AddViolation(out, "trajectory_thickness", c.trajectory_thickness,
                  "1 <= trajectory_thickness <= 20");
+  if (!(c.max_time_gap > 0)) AddViolation(out, "max_time_gap", c.max_time_gap, "max_time_gap > 0");
   if (c.flagged_radius < 0 || c.flagged_radius > 20)
     AddViolation(out, "flagged_radius", c.flagged_radius, "0 <= flagged_radius <= 20");
   return out.str();
@@ -142,14 +143,23 @@ void RenderMapTopDown(const std::filesystem::path& png, std::span<const Eigen::V
   }
   const auto polyline = [&](std::span<const TrajectoryPoint> t, const RenderConfig::Rgb& c) {
     std::vector<cv::Point> pts;
+    const auto draw = [&] {
+      if (pts.size() == 1)
+        cv::circle(image, pts[0], config.trajectory_thickness, Bgr(c), cv::FILLED);
+      if (pts.size() >= 2)
+        cv::polylines(image, pts, false, Bgr(c), config.trajectory_thickness, cv::LINE_AA);
+      pts.clear();
+    };
+    const auto max_gap = static_cast<int64_t>(config.max_time_gap * 1e9);
+    int64_t last_stamp = 0;
     for (const auto& p : t)
       if (p.position.allFinite()) {
+        if (!pts.empty() && p.stamp_ns - last_stamp > max_gap) draw();
+        last_stamp = p.stamp_ns;
         const cv::Point q = pixel(p.position.x(), p.position.y());
         if (pts.empty() || pts.back() != q) pts.push_back(q);
       }
-    if (pts.size() == 1) cv::circle(image, pts[0], config.trajectory_thickness, Bgr(c), cv::FILLED);
-    if (pts.size() >= 2)
-      cv::polylines(image, pts, false, Bgr(c), config.trajectory_thickness, cv::LINE_AA);
+    draw();
   };
   polyline(truth, config.truth_color);
   polyline(estimate, config.estimate_color);

@@ -36,8 +36,11 @@ struct RenderConfig {
   Rgb truth_color{20, 160, 60};     // green
   Rgb flagged_color{230, 20, 20};   // red
   int trajectory_thickness = 2;     // [pixels]
-  int flagged_radius = 2;           // [pixels]
-  std::string title;                // drawn top left when not empty
+  // A trajectory is drawn in pieces where consecutive poses are further apart in time than
+  // this [s]: the runs of a merged map are not joined by a line.
+  double max_time_gap = 60.0;
+  int flagged_radius = 2;  // [pixels]
+  std::string title;       // drawn top left when not empty
 };
 
 // "" if usable, else one "<field> = <value>. Violated constraint: <constraint>" per line.

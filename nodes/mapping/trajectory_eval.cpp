@@ -180,7 +180,15 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
   r.estimate_poses = estimate.size();
   r.truth_poses = truth.size();
   r.alignment = config.alignment;
-  r.truth_path_length = PathLength(truth);
+  // The truth's path, not bridging the gaps between runs.
+  for (size_t i = 1; i < truth.size(); ++i) {
+    const bool bridge = !config.run_starts_ns.empty() &&
+                        std::upper_bound(config.run_starts_ns.begin(), config.run_starts_ns.end(),
+                                         truth[i - 1].stamp_ns) !=
+                            std::upper_bound(config.run_starts_ns.begin(),
+                                             config.run_starts_ns.end(), truth[i].stamp_ns);
+    if (!bridge) r.truth_path_length += (truth[i].position - truth[i - 1].position).norm();
+  }
   if (const std::string e = Validate(config); !e.empty()) {
     r.message = "TrajectoryEvalConfig: " + e;
     return r;

@@ -259,6 +259,7 @@ TEST(TrajectoryEval, RunsOfAMergedTrajectoryAreNotBridged) {
   ASSERT_TRUE(r.ok);
   EXPECT_LT(r.rpe_translation.max, 1e-6);  // within each run the estimate is exact
   EXPECT_NEAR(r.matched_path_length, PathLength(t1) + PathLength(t2), 1e-6);
+  EXPECT_NEAR(r.truth_path_length, PathLength(t1) + PathLength(t2), 1e-6);
   EXPECT_LT(r.rpe_segments[0].translation.max, 1e-6);
   EXPECT_GT(r.rpe_segments[0].segments, 0u);
   EXPECT_NEAR(r.ate_translation.max, 5.0, 1e-9);  // the shift itself is an ATE error
