@@ -42,10 +42,11 @@ struct GlobalRegistrationConfig {
   // two sampled correspondences must lie min_pair_distance [m] apart (horizontally) in the
   // source, and their distances in source and target agree within inlier_distance
   // (prerejection). max_iterations draws, every one scored (no early stop: a wrong
-  // hypothesis with many inliers would end it).
+  // hypothesis with many inliers would end it). At an inlier share w a draw is good with
+  // probability w²: 10⁶ draws find one at w = 0.3 % with probability 1 − e⁻⁹.
   double inlier_distance = 1.0;
   double min_pair_distance = 3.0;
-  int max_iterations = 200000;
+  int max_iterations = 1000000;
   uint64_t seed = 1;
   // Verification: the verify_hypotheses best-supported distinct hypotheses are refit and
   // ranked by the share of source keypoints within verify_distance [m] of the target.

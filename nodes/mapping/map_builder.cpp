@@ -72,7 +72,11 @@ void MapBuilder::AddKeyframe(uint64_t id, int64_t stamp_ns, const Eigen::Isometr
   k.cloud =
       config_.keyframe_voxel > 0 ? VoxelDownsample(scratch_, config_.keyframe_voxel) : scratch_;
   keyframes_.push_back(std::move(k));
-  if (!dirty_) Insert(static_cast<uint32_t>(keyframes_.size() - 1));
+  if (!dirty_ && config_.incremental) {
+    Insert(static_cast<uint32_t>(keyframes_.size() - 1));
+  } else {
+    dirty_ = true;
+  }
 }
 
 bool MapBuilder::SetPose(uint64_t id, const Eigen::Isometry3d& sensor_pose) {

@@ -33,6 +33,11 @@ struct MapBuilderConfig {
   double rebuild_rotation = 0.0005;
   // Edge of the square tiles of the tiled output [m].
   double tile_size = 50.0;
+  // true: each keyframe goes into the map as it is added, so the map is up to date at
+  // every keyframe. false: the map is built once, when it is asked for (map(), Write()):
+  // a replay that writes the map only at the end then does the work once, instead of once
+  // during the run and again after a loop closure moves the poses.
+  bool incremental = true;
 };
 
 std::string Validate(const MapBuilderConfig& config);
@@ -50,7 +55,8 @@ class MapBuilder {
 
   // Adds a keyframe: its static cloud in the sensor frame and the sensor's pose in the
   // map frame. ids must increase (they order the revisit update: newer keyframes replace
-  // what older ones saw). The cloud is inserted at once unless a rebuild is pending.
+  // what older ones saw). The cloud is inserted at once when the builder is incremental
+  // and no rebuild is pending.
   // Throws std::invalid_argument on a repeated or decreasing id or a non-finite pose.
   void AddKeyframe(uint64_t id, int64_t stamp_ns, const Eigen::Isometry3d& sensor_pose,
                    std::span<const msgs::Point> cloud);

@@ -38,6 +38,7 @@ struct MapperNodeConfig {
   std::string path;  // "" = no files
   bool png = true;
   bool keyframes = true;
+  bool live_map = false;
 
   MapperConfig ToMapperConfig() const {
     MapperConfig m;
@@ -53,6 +54,7 @@ struct MapperNodeConfig {
     m.map.min_range = min_range;
     m.map.max_range = max_range;
     m.map.tile_size = tile_size;
+    m.map.incremental = live_map;
     return m;
   }
   Eigen::Isometry3d Mount() const {
@@ -100,6 +102,9 @@ const engine::ConfigBinder<MapperNodeConfig>& Binder() {
                "tiles), trajectory.tum, lidar_trajectory.tum, pose_graph.g2o, keyframes/, "
                "map.png, mapping.json")
         .Param("png", &C::png, "", "Also write map.png (top-down map with the trajectory)")
+        .Param("live_map", &C::live_map, "",
+               "Build the map keyframe by keyframe during the run (false: once, at the end, "
+               "which is all the outputs need; the map is then built at the final poses)")
         .Param("keyframes", &C::keyframes, "",
                "Also write keyframes/ (each keyframe's cloud and pose), which navgraph merge "
                "needs to merge this run's map with others");

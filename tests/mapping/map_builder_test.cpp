@@ -241,6 +241,29 @@ TEST(MapBuilderTest, RebuildsAtTheNewPosesAfterAPoseChange) {
   EXPECT_THROW(builder.AddKeyframe(3, 300, bad, wall_from_0), std::invalid_argument);
 }
 
+// Built once when asked for, the map is the one the incremental builder keeps.
+TEST(MapBuilderTest, DeferredBuildMakesTheSameMapOnce) {
+  MapBuilderConfig deferred_config;
+  deferred_config.incremental = false;
+  MapBuilder incremental, deferred(deferred_config);
+  for (int k = 0; k < 4; ++k) {
+    const auto wall = Wall(10.f - k, 3.f, -1.f, 2.f, 0.05f);
+    incremental.AddKeyframe(uint64_t(k), k * 100, Pose(k, 0, 0), wall);
+    deferred.AddKeyframe(uint64_t(k), k * 100, Pose(k, 0, 0), wall);
+  }
+  EXPECT_EQ(deferred.rebuilds(), 0u);
+  const auto a = incremental.map().Points(), b = deferred.map().Points();
+  EXPECT_EQ(deferred.rebuilds(), 1u);
+  EXPECT_EQ(incremental.rebuilds(), 0u);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x, b[i].x);
+    EXPECT_EQ(a[i].z, b[i].z);
+  }
+  EXPECT_FALSE(deferred.Update());  // nothing new since
+}
+
 TEST(MapBuilderTest, DropsPointsOutsideTheRanges) {
   MapBuilder builder;
   builder.AddKeyframe(1, 0, Pose(0, 0, 0),
