@@ -251,6 +251,7 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
                    [](const Hypothesis& x, const Hypothesis& y) { return x.count > y.count; });
   std::vector<Eigen::Isometry3d> verified;
   double best_overlap = -1;
+  std::vector<std::pair<Eigen::Isometry3d, double>> refits;
   std::vector<int> best_inliers;
   const double verify = config.verify_distance;
   for (const Hypothesis& h : hypotheses) {
@@ -273,16 +274,21 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
     for (const auto& p : fs.all_keypoints) on_surface += target_cloud.Nearest(t * p, verify) >= 0;
     const double overlap =
         double(on_surface) / double(std::max<size_t>(1, fs.all_keypoints.size()));
+    refits.emplace_back(t, overlap);
     if (overlap > best_overlap) {
-      r.runner_up_overlap = std::max(r.runner_up_overlap, best_overlap);
       best_overlap = overlap;
       best_inliers = in;
       r.t_target_source = t;
-    } else {
-      r.runner_up_overlap = std::max(r.runner_up_overlap, overlap);
     }
   }
   r.hypotheses_verified = int(verified.size());
+  // The ambiguity: the best overlap of a refit that is not the chosen alignment.
+  for (const auto& [t, overlap] : refits) {
+    const Eigen::Isometry3d d = r.t_target_source.inverse() * t;
+    if (d.translation().norm() >= config.inlier_distance ||
+        Eigen::AngleAxisd(d.rotation()).angle() >= 2.0 * M_PI / 180)
+      r.runner_up_overlap = std::max(r.runner_up_overlap, overlap);
+  }
   r.overlap = best_overlap;
   r.inliers = int(best_inliers.size());
   if (r.inliers < config.min_inliers || r.overlap < config.min_overlap) {

@@ -88,6 +88,8 @@ TEST_F(MergeTest, FindsTheSecondRunsFrameAndLinksTheRuns) {
   const MergeResult m = MergeRuns({*a_, *b_});
   ASSERT_EQ(m.runs.size(), 2u);
   EXPECT_TRUE(m.runs[1].global.ok) << m.runs[1].global.message;
+  // The yard turned by 90° or 180° is the runner-up: clearly behind (sheds, pillars).
+  EXPECT_LT(m.runs[1].global.runner_up_overlap, 0.9 * m.runs[1].global.overlap);
   // Run b's frame (its start) in run a's frame (a's start), as the truth has it.
   const Eigen::Isometry3d expected = truth_a_.front().inverse() * truth_b_.front();
   const Eigen::Isometry3d error = expected.inverse() * m.runs[1].t_merged_run;

@@ -1,6 +1,7 @@
 // `navgraph sim --live` over loopback: the HDL-32E packets come at the sensor's rate and
 // decode, the wheel/gyro lines parse, the GNSS server serves NMEA; and the same graph
-// runs on the live simulator and on the log it writes.
+// runs on the live simulator and on the log it writes; the mapping graph builds a map
+// from the live simulator.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -28,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kSmall[] = NAVGRAPH_SOURCE_DIR "/graphs/scenarios/small.yaml";
 constexpr char kGraph[] = NAVGRAPH_SOURCE_DIR "/graphs/sim_ground_removal.yaml";
+constexpr char kMapping[] = NAVGRAPH_SOURCE_DIR "/graphs/mapping.yaml";
 
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -132,6 +134,38 @@ TEST(SimLive, TheSameGraphRunsOnTheLiveSimulatorAndOnItsLog) {
   const auto summary = nlohmann::json::parse(Slurp(dir / "log" / "summary.json"));
   EXPECT_EQ(Files(dir / "replay" / "obstacles"), summary["counts"]["revolutions"].get<size_t>())
       << Slurp(dir / "replay.log");
+}
+
+// graphs/mapping.yaml as on the robot, fed by the simulator served live: a stop (SIGINT)
+// after the drive writes the map, the trajectory, the pose graph and the keyframes.
+TEST(SimLive, TheMappingGraphBuildsAMapFromTheLiveSimulator) {
+  const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_live_mapping";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM),
+                 gyro = FreePort(SOCK_DGRAM);
+  const pid_t graph =
+      Spawn({"run", kMapping, "--out", (dir / "live").string(), "--set", "lidar_url=" + Url(lidar),
+             "--set", "odom_url=" + Url(wheels), "--set", "gyro_url=" + Url(gyro), "-q"},
+            dir / "graph.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const pid_t sim =
+      Spawn({"sim", kSmall, "--live", "--duration", "9", "--lidar-url", Url(lidar), "--wheel-url",
+             Url(wheels), "--gyro-url", Url(gyro), "--gnss-listen", ""},
+            dir / "sim.log");
+  EXPECT_EQ(Wait(sim), 0) << Slurp(dir / "sim.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(graph, SIGINT);
+  EXPECT_EQ(Wait(graph), 130) << Slurp(dir / "graph.log");
+  const fs::path out = dir / "live";
+  for (const char* f :
+       {"map/map.pcd", "trajectory.tum", "pose_graph.g2o", "keyframes/index.txt", "mapping.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << Slurp(dir / "graph.log");
+  // ≈ 10 m driven: a keyframe every 2 m.
+  const auto summary = nlohmann::json::parse(Slurp(out / "mapping.json"));
+  EXPECT_GE(summary["keyframes"].get<int>(), 3) << summary.dump();
+  EXPECT_GE(summary["icp_edges"].get<int>(), summary["keyframes"].get<int>() - 2);
+  EXPECT_GT(summary["map"]["voxels"].get<size_t>(), 20000u);
 }
 
 TEST(SimInProcess, DriversSimFeedsAGraphAndRecordsItsGroundTruth) {
