@@ -14,6 +14,7 @@
 #include "mapping/register.hpp"
 #include "mapping/tum.hpp"
 #include "navgraph/engine/registry.hpp"
+#include "navgraph/msgs/eigen.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -113,23 +114,8 @@ const engine::ConfigBinder<MapperNodeConfig>& Binder() {
   return binder;
 }
 
-Eigen::Isometry3d ToIsometry(const msgs::Pose& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
-  t.linear() =
-      Eigen::Quaterniond(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3])
-          .normalized()
-          .toRotationMatrix();
-  return t;
-}
-
-msgs::Pose ToPose(const Eigen::Isometry3d& t) {
-  msgs::Pose p;
-  const Eigen::Quaterniond q(t.rotation());
-  p.position = {t.translation().x(), t.translation().y(), t.translation().z()};
-  p.orientation = {q.w(), q.x(), q.y(), q.z()};
-  return p;
-}
+using msgs::ToIsometry;
+using msgs::ToPose;
 
 // Serial: the pose graph and the map are state. Inputs joined by nearest stamp: the
 // static cloud (primary) and the odometry pose of the robot's base.

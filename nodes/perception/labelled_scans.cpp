@@ -10,20 +10,13 @@
 #include "navgraph/engine/node.hpp"
 #include "navgraph/log/codec.hpp"
 #include "navgraph/log/mcap.hpp"
+#include "navgraph/msgs/eigen.hpp"
 #include "velodyne/hdl32e.hpp"
 
 namespace navgraph::perception {
 namespace {
 
-Eigen::Isometry3d ToIsometry(const msgs::Pose& p) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
-  t.linear() =
-      Eigen::Quaterniond(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3])
-          .normalized()
-          .toRotationMatrix();
-  return t;
-}
+using msgs::ToIsometry;
 
 struct StampedPose {
   int64_t stamp_ns;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "navgraph/engine/registry.hpp"
+#include "navgraph/msgs/eigen.hpp"
 #include "perception/cluster_split.hpp"
 #include "perception/euclidean_clustering.hpp"
 #include "perception/front_end.hpp"
@@ -228,16 +229,7 @@ class TrackerNode : public engine::Node {
     const auto cloud = ctx.Input<msgs::PointCloud>(1);
     const auto pose = ctx.Input<msgs::PoseStamped>(2);
     Eigen::Isometry3d sensor_to_world = Eigen::Isometry3d::Identity();
-    if (pose) {
-      const auto& p = pose->pose;
-      Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
-      base.translation() = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
-      base.linear() =
-          Eigen::Quaterniond(p.orientation[0], p.orientation[1], p.orientation[2], p.orientation[3])
-              .normalized()
-              .toRotationMatrix();
-      sensor_to_world = base * mount_;
-    }
+    if (pose) sensor_to_world = msgs::ToIsometry(pose->pose) * mount_;
     observations_.clear();
     clusters_.clear();
     for (size_t k = 0; k < candidates->detections.size(); ++k) {
