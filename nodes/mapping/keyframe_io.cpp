@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -18,12 +19,6 @@ namespace fs = std::filesystem;
 
 constexpr const char* kMagic = "navgraph_keyframes";
 constexpr int kVersion = 1;
-
-std::string FileName(uint64_t id) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "kf_%06llu.pcd", static_cast<unsigned long long>(id));
-  return name;
-}
 
 void PutPose(std::ostream& out, const Eigen::Isometry3d& t) {
   const Eigen::Quaterniond q(t.rotation());
@@ -70,8 +65,13 @@ struct Line {
 
 }  // namespace
 
-void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount,
-                    std::span<const MapBuilder::Keyframe> keyframes) {
+namespace {
+
+// write_cloud(i, path): writes keyframe i's cloud at path, or leaves the file that is
+// there already.
+void Write(const fs::path& dir, const Eigen::Isometry3d& mount,
+           std::span<const MapBuilder::Keyframe> keyframes,
+           const std::function<void(size_t, const fs::path&)>& write_cloud) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create the directory: " + ec.message());
@@ -83,9 +83,10 @@ void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount,
         << kMagic << ' ' << kVersion << "\nMOUNT ";
   PutPose(index, mount);
   index << '\n';
-  for (const auto& k : keyframes) {
-    const std::string name = FileName(k.id);
-    io::WritePcd(dir / name, k.cloud, /*binary=*/true);
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    const auto& k = keyframes[i];
+    const std::string name = KeyframeFileName(k.id);
+    write_cloud(i, dir / name);
     written.insert(name);
     index << "KEYFRAME " << k.id << ' ' << k.stamp_ns << ' ';
     PutPose(index, k.pose);
@@ -106,6 +107,29 @@ void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount,
   }
   fs::rename(tmp, path, ec);
   if (ec) throw std::runtime_error(path.string() + ": cannot replace: " + ec.message());
+}
+
+}  // namespace
+
+void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount,
+                    std::span<const MapBuilder::Keyframe> keyframes) {
+  Write(dir, mount, keyframes, [&](size_t i, const fs::path& file) {
+    if (keyframes[i].spilled)
+      throw std::invalid_argument("WriteKeyframes: keyframe " + std::to_string(keyframes[i].id) +
+                                  " is spilled; pass its MapBuilder");
+    io::WritePcd(file, keyframes[i].cloud, /*binary=*/true);
+  });
+}
+
+void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount, MapBuilder& builder) {
+  std::error_code ec;
+  const bool in_place =
+      !builder.config().spill_dir.empty() && fs::equivalent(builder.config().spill_dir, dir, ec);
+  Write(dir, mount, builder.keyframes(), [&](size_t i, const fs::path& file) {
+    if (in_place && builder.keyframes()[i].spilled) return;  // written when it was spilled
+    if (in_place && fs::exists(file)) return;  // every cloud is written as it is added
+    io::WritePcd(file, builder.Cloud(i), /*binary=*/true);
+  });
 }
 
 KeyframeSet ReadKeyframes(const fs::path& dir) {

@@ -28,10 +28,15 @@ struct KeyframeSet {
 };
 
 // Writes index.txt (atomically, last) and one PCD per keyframe into dir (created if
-// missing; keyframe files of an earlier write that are not rewritten are removed).
+// missing; keyframe files of an earlier write that are not rewritten are removed). The
+// keyframes' clouds must be in memory (std::invalid_argument for a spilled one).
 // Throws std::runtime_error naming the file on an I/O failure.
 void WriteKeyframes(const std::filesystem::path& dir, const Eigen::Isometry3d& mount,
                     std::span<const MapBuilder::Keyframe> keyframes);
+// The same for a map builder's keyframes, spilled ones included (read back, or left where
+// they are when dir is the builder's spill_dir).
+void WriteKeyframes(const std::filesystem::path& dir, const Eigen::Isometry3d& mount,
+                    MapBuilder& builder);
 
 // Reads what WriteKeyframes wrote. Throws std::runtime_error naming "<index>:<line>" and
 // the token for a malformed index (unknown record, bad number, non-finite pose, repeated

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,6 +35,8 @@ std::string Validate(const MapBuilderConfig& c) {
   if (!(c.rebuild_rotation >= 0))
     AddViolation(out, "rebuild_rotation", c.rebuild_rotation, "rebuild_rotation >= 0");
   if (!(c.tile_size > 0)) AddViolation(out, "tile_size", c.tile_size, "tile_size > 0");
+  if (c.resident_keyframes < 1)
+    AddViolation(out, "resident_keyframes", c.resident_keyframes, "resident_keyframes >= 1");
   return out.str();
 }
 
@@ -72,6 +75,14 @@ void MapBuilder::AddKeyframe(uint64_t id, int64_t stamp_ns, const Eigen::Isometr
   k.cloud =
       config_.keyframe_voxel > 0 ? VoxelDownsample(scratch_, config_.keyframe_voxel) : scratch_;
   keyframes_.push_back(std::move(k));
+  if (!config_.spill_dir.empty()) {
+    // Written now, so that a fault later loses nothing; dropped once it is old.
+    std::error_code ec;
+    std::filesystem::create_directories(config_.spill_dir, ec);
+    io::WritePcd(config_.spill_dir / KeyframeFileName(id), keyframes_.back().cloud);
+    if (keyframes_.size() > size_t(config_.resident_keyframes))
+      Spill(keyframes_.size() - 1 - size_t(config_.resident_keyframes));
+  }
   if (!dirty_ && config_.incremental) {
     Insert(static_cast<uint32_t>(keyframes_.size() - 1));
   } else {
@@ -93,13 +104,38 @@ bool MapBuilder::SetPose(uint64_t id, const Eigen::Isometry3d& sensor_pose) {
   return true;
 }
 
+std::string KeyframeFileName(uint64_t id) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "kf_%06llu.pcd", static_cast<unsigned long long>(id));
+  return name;
+}
+
+void MapBuilder::Spill(size_t index) {
+  Keyframe& k = keyframes_[index];
+  if (k.spilled) return;
+  std::vector<msgs::Point>().swap(k.cloud);
+  k.spilled = true;
+}
+
+const std::vector<msgs::Point>& MapBuilder::Cloud(size_t index) {
+  const Keyframe& k = keyframes_.at(index);
+  if (!k.spilled) return k.cloud;
+  if (loaded_index_ != index) {
+    loaded_index_ = SIZE_MAX;
+    loaded_ = io::ReadPcd(config_.spill_dir / KeyframeFileName(k.id));
+    loaded_index_ = index;
+  }
+  return loaded_;
+}
+
 void MapBuilder::Insert(uint32_t index) {
+  const std::vector<msgs::Point>& cloud = Cloud(index);
   const Keyframe& k = keyframes_[index];
-  scratch_.resize(k.cloud.size());
+  scratch_.resize(cloud.size());
   const Eigen::Matrix3f r = k.pose.rotation().cast<float>();
   const Eigen::Vector3f t = k.pose.translation().cast<float>();
-  for (size_t i = 0; i < k.cloud.size(); ++i) {
-    msgs::Point p = k.cloud[i];
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    msgs::Point p = cloud[i];
     const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z) + t;
     p.x = q.x();
     p.y = q.y();
@@ -166,6 +202,7 @@ std::vector<std::filesystem::path> MapBuilder::Write(const std::filesystem::path
 std::size_t MapBuilder::memory_bytes() const {
   std::size_t bytes = keyframes_.capacity() * sizeof(Keyframe);
   for (const auto& k : keyframes_) bytes += k.cloud.capacity() * sizeof(msgs::Point);
+  bytes += loaded_.capacity() * sizeof(msgs::Point);
   // A hash node of the voxel map: key, voxel, next pointer and the bucket pointer.
   bytes += map_.size() * (sizeof(uint64_t) + 64 + 2 * sizeof(void*));
   return bytes;

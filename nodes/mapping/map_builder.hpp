@@ -38,7 +38,17 @@ struct MapBuilderConfig {
   // a replay that writes the map only at the end then does the work once, instead of once
   // during the run and again after a loop closure moves the poses.
   bool incremental = true;
+  // Keyframe clouds older than the last resident_keyframes are written to spill_dir, one
+  // binary PCD each under the names of keyframe_io.hpp, and dropped from memory; they are
+  // read back when needed (a loop closure's submap, a rebuild). "" keeps every cloud in
+  // memory. With it, memory grows with the mapped area (the voxel map), not with the time
+  // driven, and the clouds are on disk as soon as they are made.
+  std::filesystem::path spill_dir;
+  int resident_keyframes = 64;
 };
+
+// The file name of keyframe `id`'s cloud in a keyframes directory: kf_NNNNNN.pcd.
+std::string KeyframeFileName(uint64_t id);
 
 std::string Validate(const MapBuilderConfig& config);
 
@@ -82,11 +92,18 @@ class MapBuilder {
     uint64_t id = 0;
     int64_t stamp_ns = 0;
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    std::vector<msgs::Point> cloud;  // sensor frame, downsampled
+    std::vector<msgs::Point> cloud;  // sensor frame, downsampled; empty when spilled
+    bool spilled = false;            // the cloud is in spill_dir (use Cloud())
   };
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+  // The cloud of keyframes()[index], from memory or read back from its spill file. The
+  // reference is valid until the next call. Throws std::out_of_range for a bad index and
+  // std::runtime_error naming the file when a spilled cloud cannot be read.
+  const std::vector<msgs::Point>& Cloud(size_t index);
+  const MapBuilderConfig& config() const { return config_; }
   std::size_t rebuilds() const { return rebuilds_; }
-  // Bytes held by keyframe clouds and map voxels (an estimate for the memory report).
+  // Bytes held by keyframe clouds in memory and map voxels (an estimate for the memory
+  // report).
   std::size_t memory_bytes() const;
 
  private:
@@ -95,7 +112,11 @@ class MapBuilder {
   MapBuilderConfig config_;
   VoxelMap map_;
   std::vector<Keyframe> keyframes_;
+  void Spill(size_t index);
+
   std::vector<msgs::Point> scratch_;
+  std::vector<msgs::Point> loaded_;  // the last spilled cloud read back
+  size_t loaded_index_ = SIZE_MAX;
   bool dirty_ = false;
   std::size_t rebuilds_ = 0;
 };

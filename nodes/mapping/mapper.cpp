@@ -69,17 +69,21 @@ void AppendPrefixed(std::ostringstream& out, const std::string& prefix, const st
 
 }  // namespace
 
-std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
-                                        const std::vector<MapBuilder::Keyframe>& keyframes,
-                                        int first, int last, int frame) {
+namespace {
+
+// The submap of keyframes [first, last] (clamped to [0, count)) in the frame of `frame`;
+// cloud(k) gives keyframe k's cloud, used before the next call.
+template <class CloudOf>
+std::vector<msgs::Point> Submap(const PoseGraph3D& graph, int count, int first, int last, int frame,
+                                CloudOf&& cloud) {
   std::vector<msgs::Point> out;
   const Eigen::Isometry3d to_frame = graph.Estimate(frame).inverse();
-  const int end = std::min(last, static_cast<int>(keyframes.size()) - 1);
+  const int end = std::min(last, count - 1);
   for (int k = std::max(0, first); k <= end; ++k) {
     const Eigen::Isometry3d t = to_frame * graph.Estimate(k);
     const Eigen::Matrix3f r = t.rotation().cast<float>();
     const Eigen::Vector3f o = t.translation().cast<float>();
-    for (msgs::Point p : keyframes[size_t(k)].cloud) {
+    for (msgs::Point p : cloud(k)) {
       const Eigen::Vector3f q = r * Eigen::Vector3f(p.x, p.y, p.z) + o;
       p.x = q.x();
       p.y = q.y();
@@ -88,6 +92,22 @@ std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
+                                        const std::vector<MapBuilder::Keyframe>& keyframes,
+                                        int first, int last, int frame) {
+  return Submap(
+      graph, int(keyframes.size()), first, last, frame,
+      [&](int k) -> const std::vector<msgs::Point>& { return keyframes[size_t(k)].cloud; });
+}
+
+std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph, MapBuilder& map, int first,
+                                        int last, int frame) {
+  return Submap(graph, int(map.keyframes().size()), first, last, frame,
+                [&](int k) -> const std::vector<msgs::Point>& { return map.Cloud(size_t(k)); });
 }
 
 MapperConfig::MapperConfig() {
@@ -198,8 +218,7 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
       // wider than one scan, so that the ring pattern of a single revolution does not bias
       // the match (docs/mapping.md).
       const PreparedCloud target(
-          KeyframeSubmap(s.graph, s.map.keyframes(), id - config_.icp_edges.submap_keyframes,
-                         id - 1, id - 1),
+          KeyframeSubmap(s.graph, s.map, id - config_.icp_edges.submap_keyframes, id - 1, id - 1),
           config_.icp_edges.cloud, Prepare::kTreeAndNormals);
       const IcpResult r = Align(target, prepared, odom_delta, config_.icp_edges.icp);
       step.icp_status = r.status;
@@ -261,9 +280,9 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
   step->loop_candidates = static_cast<int>(candidates.size());
   stats_.loop_candidates += step->loop_candidates;
   if (candidates.empty()) return 0;
-  const auto& keyframes = s.map.keyframes();
   const Eigen::Isometry3d query_pose = s.graph.Estimate(static_cast<int>(query));
-  const std::vector<msgs::Point>& query_cloud = keyframes[query].cloud;
+  // The newest keyframe's cloud is in memory (MapBuilder keeps the last ones resident).
+  const std::vector<msgs::Point>& query_cloud = s.map.Cloud(query);
   PreparedCloud source_coarse(query_cloud, config_.loops.coarse_cloud, Prepare::kPointsOnly);
   PreparedCloud source_fine(query_cloud, config_.icp_edges.cloud, Prepare::kPointsOnly);
   for (uint32_t c : candidates) {
@@ -271,7 +290,7 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     const Eigen::Isometry3d to_candidate = s.graph.Estimate(static_cast<int>(c)).inverse();
     const int n = config_.loops.submap_neighbours;
     const std::vector<msgs::Point> submap = KeyframeSubmap(
-        s.graph, keyframes, int(c) - n, std::min<int>(int(query) - 1, int(c) + n), int(c));
+        s.graph, s.map, int(c) - n, std::min<int>(int(query) - 1, int(c) + n), int(c));
     const Eigen::Isometry3d guess = Normalized(to_candidate * query_pose);
     // Sec. 5.3: verified by ICP, coarse then fine, from the current estimate.
     const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, Prepare::kTreeAndNormals);

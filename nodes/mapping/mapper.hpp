@@ -117,6 +117,9 @@ Eigen::Matrix<double, 6, 6> IcpEdgeInformation(const IcpResult& result, double e
 std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
                                         const std::vector<MapBuilder::Keyframe>& keyframes,
                                         int first, int last, int frame);
+// The same from a map builder's keyframes, spilled ones read back.
+std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph, MapBuilder& map, int first,
+                                        int last, int frame);
 
 class Mapper {
  public:

@@ -40,6 +40,7 @@ struct MapperNodeConfig {
   bool png = true;
   bool keyframes = true;
   bool live_map = false;
+  int resident_keyframes = 64;
 
   MapperConfig ToMapperConfig() const {
     MapperConfig m;
@@ -56,6 +57,12 @@ struct MapperNodeConfig {
     m.map.max_range = max_range;
     m.map.tile_size = tile_size;
     m.map.incremental = live_map;
+    // With a path, the keyframe clouds go to path/keyframes as they are made and only the
+    // last ones stay in memory.
+    if (!path.empty() && keyframes && resident_keyframes > 0) {
+      m.map.spill_dir = std::filesystem::path(path) / "keyframes";
+      m.map.resident_keyframes = resident_keyframes;
+    }
     return m;
   }
   Eigen::Isometry3d Mount() const {
@@ -106,6 +113,10 @@ const engine::ConfigBinder<MapperNodeConfig>& Binder() {
         .Param("live_map", &C::live_map, "",
                "Build the map keyframe by keyframe during the run (false: once, at the end, "
                "which is all the outputs need; the map is then built at the final poses)")
+        .Param("resident_keyframes", &C::resident_keyframes, "",
+               "With path and keyframes: keep this many last keyframe clouds in memory, the "
+               "others in path/keyframes/ as they are made (0: all in memory)",
+               Between(0, 1000000))
         .Param("keyframes", &C::keyframes, "",
                "Also write keyframes/ (each keyframe's cloud and pose), which navgraph merge "
                "needs to merge this run's map with others");
@@ -173,8 +184,7 @@ class MapperNode : public engine::Node {
     WriteTum(dir / "trajectory.tum", base, "mapping.mapper: keyframes, robot base, map frame");
     WriteTum(dir / "lidar_trajectory.tum", lidar, "mapping.mapper: keyframes, sensor, map frame");
     WriteG2o((dir / "pose_graph.g2o").string(), mapper_.graph());
-    if (config_.keyframes)
-      WriteKeyframes(dir / "keyframes", mount_, mapper_.map_builder().keyframes());
+    if (config_.keyframes) WriteKeyframes(dir / "keyframes", mount_, mapper_.map_builder());
     if (config_.png) {
       std::vector<Eigen::Vector3f> points;
       std::vector<float> intensity;

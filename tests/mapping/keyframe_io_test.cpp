@@ -72,6 +72,33 @@ TEST(KeyframeIoTest, RoundTripIsExact) {
   fs::remove_all(dir);
 }
 
+TEST(KeyframeIoTest, WritesABuildersSpilledKeyframesInPlace) {
+  const fs::path dir = Fresh("keyframe_io_spilled");
+  MapBuilderConfig c;
+  c.spill_dir = dir;
+  c.resident_keyframes = 1;
+  MapBuilder builder(c);
+  const auto sample = Sample();
+  for (const auto& k : sample) builder.AddKeyframe(k.id, k.stamp_ns, k.pose, k.cloud);
+  EXPECT_THROW(WriteKeyframes(Fresh("keyframe_io_elsewhere"), Eigen::Isometry3d::Identity(),
+                              builder.keyframes()),
+               std::invalid_argument);
+  WriteKeyframes(dir, Eigen::Isometry3d::Identity(), builder);
+  const KeyframeSet in_place = ReadKeyframes(dir);
+  const fs::path other = Fresh("keyframe_io_elsewhere");
+  WriteKeyframes(other, Eigen::Isometry3d::Identity(), builder);
+  const KeyframeSet copied = ReadKeyframes(other);
+  ASSERT_EQ(in_place.keyframes.size(), sample.size());
+  ASSERT_EQ(copied.keyframes.size(), sample.size());
+  for (size_t i = 0; i < sample.size(); ++i) {
+    // MapBuilder drops points nearer than min_range (1 m): compare with its own clouds.
+    EXPECT_EQ(in_place.keyframes[i].cloud.size(), builder.Cloud(i).size());
+    EXPECT_EQ(copied.keyframes[i].cloud.size(), builder.Cloud(i).size());
+  }
+  fs::remove_all(dir);
+  fs::remove_all(other);
+}
+
 TEST(KeyframeIoTest, MalformedIndexNamesFileAndLine) {
   const fs::path dir = Fresh("keyframe_io_bad");
   EXPECT_THROW(ReadKeyframes(dir), std::runtime_error);  // no index

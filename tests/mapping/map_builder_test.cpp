@@ -264,6 +264,38 @@ TEST(MapBuilderTest, DeferredBuildMakesTheSameMapOnce) {
   EXPECT_FALSE(deferred.Update());  // nothing new since
 }
 
+// Spilled keyframes are on disk as soon as they are added, out of memory once old, and
+// read back for a rebuild: the map is the one of the builder that keeps them all.
+TEST(MapBuilderTest, SpilledKeyframesMakeTheSameMap) {
+  const auto dir = std::filesystem::temp_directory_path() / "navgraph_map_builder_spill";
+  std::filesystem::remove_all(dir);
+  MapBuilderConfig spill_config;
+  spill_config.spill_dir = dir;
+  spill_config.resident_keyframes = 2;
+  MapBuilder all, spilled(spill_config);
+  for (int k = 0; k < 6; ++k) {
+    const auto wall = Wall(10.f - k, 3.f, -1.f, 2.f, 0.05f);
+    all.AddKeyframe(uint64_t(k), k * 100, Pose(k, 0, 0), wall);
+    spilled.AddKeyframe(uint64_t(k), k * 100, Pose(k, 0, 0), wall);
+    EXPECT_TRUE(std::filesystem::exists(dir / KeyframeFileName(uint64_t(k))));
+  }
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(spilled.keyframes()[size_t(k)].spilled, k < 4) << k;
+  EXPECT_TRUE(spilled.keyframes()[0].cloud.empty());
+  EXPECT_LT(spilled.memory_bytes(), all.memory_bytes());
+  ASSERT_EQ(spilled.Cloud(1).size(), all.keyframes()[1].cloud.size());
+  EXPECT_EQ(spilled.Cloud(1)[7].y, all.keyframes()[1].cloud[7].y);
+  // A pose change: both rebuild from every keyframe.
+  EXPECT_TRUE(all.SetPose(0, Pose(0.2, 0, 0)));
+  EXPECT_TRUE(spilled.SetPose(0, Pose(0.2, 0, 0)));
+  const auto a = all.map().Points(), b = spilled.map().Points();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].x, b[i].x);
+  EXPECT_THROW(spilled.Cloud(99), std::out_of_range);
+  std::filesystem::remove(dir / KeyframeFileName(0));
+  EXPECT_THROW(spilled.Cloud(0), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(MapBuilderTest, DropsPointsOutsideTheRanges) {
   MapBuilder builder;
   builder.AddKeyframe(1, 0, Pose(0, 0, 0),

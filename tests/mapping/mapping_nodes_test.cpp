@@ -81,7 +81,8 @@ TEST_F(MappingNodes, EmitsPosesAndPathsAndWritesEveryOutputAtClose) {
   const fs::path dir = fs::temp_directory_path() / "navgraph_mapping_nodes_test";
   fs::remove_all(dir);
   const engine::NodeType* t = registry_.Find("mapping.mapper");
-  const auto values = Values({{"path", dir.string()}, {"mount_z", 1.5}});
+  // Two keyframe clouds in memory, the rest spilled to path/keyframes as they are made.
+  const auto values = Values({{"path", dir.string()}, {"mount_z", 1.5}, {"resident_keyframes", 2}});
   ASSERT_EQ(t->check(values), "");
   auto node = t->make_node(values);
   node->Open();
