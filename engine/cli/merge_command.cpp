@@ -135,7 +135,7 @@ int Merge(const MergeArgs& args) {
                        {"source_keypoints", m.global.source_keypoints},
                        {"correspondences", m.global.correspondences},
                        {"inliers", m.global.inliers},
-                       {"hypotheses", m.global.iterations},
+                       {"hypotheses", m.global.hypotheses},
                        {"hypotheses_verified", m.global.hypotheses_verified},
                        {"overlap", m.global.overlap},
                        {"runner_up_overlap", m.global.runner_up_overlap},

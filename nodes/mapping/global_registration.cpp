@@ -232,7 +232,7 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
     if (std::abs((b.source - a.source).norm() - (b.target - a.target).norm()) >
         config.inlier_distance)
       continue;
-    ++r.iterations;
+    ++r.hypotheses;
     const double yaw = std::atan2(dt.y(), dt.x()) - std::atan2(ds.y(), ds.x());
     const Eigen::Matrix3d rot = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const Eigen::Isometry3d h =

@@ -68,7 +68,7 @@ struct GlobalRegistrationResult {
   int target_keypoints = 0, source_keypoints = 0;  // with a finite descriptor
   int correspondences = 0;
   int inliers = 0;     // of the best hypothesis, after its least-squares refit
-  int iterations = 0;  // hypotheses made (draws that passed the prerejection)
+  int hypotheses = 0;  // made: draws that passed the prerejection
   int hypotheses_verified = 0;
   double overlap = 0.0;            // of the result: share of source keypoints on the target
   double runner_up_overlap = 0.0;  // of the next best distinct hypothesis (ambiguity)
