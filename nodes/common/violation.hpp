@@ -3,6 +3,7 @@
 // The one format of the algorithm libraries' Validate messages (Ceres's IsValid style):
 // "<field> = <value>. Violated constraint: <constraint>", one per line.
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string_view>
@@ -26,6 +27,19 @@ void AddViolation(std::ostringstream& out, std::string_view field, const T& valu
     out << value;
   }
   out << ". Violated constraint: " << constraint;
+}
+
+// Appends the lines of a nested config's Validate message, each prefixed with the nested
+// field's path ("icp." + "max_iterations = 0. ..."), so that a message names the full path.
+inline void AppendPrefixed(std::ostringstream& out, std::string_view prefix,
+                           std::string_view lines) {
+  size_t start = 0;
+  while (start < lines.size()) {
+    const size_t end = std::min(lines.find('\n', start), lines.size());
+    if (out.tellp() > 0) out << '\n';
+    out << prefix << lines.substr(start, end - start);
+    start = end + 1;
+  }
 }
 
 }  // namespace navgraph

@@ -59,18 +59,6 @@ Eigen::Isometry3d Normalized(const Eigen::Isometry3d& t) {
   return out;
 }
 
-void AppendPrefixed(std::ostringstream& out, const std::string& prefix, const std::string& lines) {
-  std::istringstream in(lines);
-  for (std::string line; std::getline(in, line);) {
-    if (out.tellp() > 0) out << '\n';
-    out << prefix << line;
-  }
-}
-
-}  // namespace
-
-namespace {
-
 // The submap of keyframes [first, last] (clamped to [0, count)) in the frame of `frame`;
 // cloud(k) gives keyframe k's cloud, used before the next call.
 template <class CloudOf>

@@ -104,21 +104,14 @@ MergeConfig::MergeConfig() {
 
 std::string Validate(const MergeConfig& c) {
   std::ostringstream out;
-  const auto nested = [&](const char* prefix, const std::string& lines) {
-    std::istringstream in(lines);
-    for (std::string line; std::getline(in, line);) {
-      if (out.tellp() > 0) out << '\n';
-      out << prefix << line;
-    }
-  };
-  nested("global.", Validate(c.global));
-  nested("coarse_cloud.", Validate(c.coarse_cloud));
-  nested("coarse_icp.", Validate(c.coarse_icp));
-  nested("fine_cloud.", Validate(c.fine_cloud));
-  nested("fine_icp.", Validate(c.fine_icp));
-  nested("link_cloud.", Validate(c.link_cloud));
-  nested("link_icp.", Validate(c.link_icp));
-  nested("optimizer.", c.optimizer.Validate());
+  AppendPrefixed(out, "global.", Validate(c.global));
+  AppendPrefixed(out, "coarse_cloud.", Validate(c.coarse_cloud));
+  AppendPrefixed(out, "coarse_icp.", Validate(c.coarse_icp));
+  AppendPrefixed(out, "fine_cloud.", Validate(c.fine_cloud));
+  AppendPrefixed(out, "fine_icp.", Validate(c.fine_icp));
+  AppendPrefixed(out, "link_cloud.", Validate(c.link_cloud));
+  AppendPrefixed(out, "link_icp.", Validate(c.link_icp));
+  AppendPrefixed(out, "optimizer.", c.optimizer.Validate());
   if (!(c.map_voxel > 0)) AddViolation(out, "map_voxel", c.map_voxel, "map_voxel > 0");
   if (!(c.min_overlap >= 0 && c.min_overlap <= 1))
     AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");

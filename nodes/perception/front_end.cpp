@@ -1,6 +1,9 @@
 #include "perception/front_end.hpp"
 
+#include <sstream>
 #include <stdexcept>
+
+#include "common/violation.hpp"
 
 namespace navgraph::perception {
 
@@ -14,24 +17,14 @@ FrontEndConfig::FrontEndConfig() {
 }
 
 std::string Validate(const FrontEndConfig& c) {
-  std::string out;
-  auto add = [&](const char* prefix, const std::string& e) {
-    if (e.empty()) return;
-    size_t start = 0;
-    while (start <= e.size()) {
-      const size_t end = std::min(e.find('\n', start), e.size());
-      if (!out.empty()) out += '\n';
-      out += prefix + e.substr(start, end - start);
-      start = end + 1;
-    }
-  };
-  add("ground.", Validate(c.ground));
-  add("clustering.", Validate(c.clustering));
-  add("stacked.", Validate(c.stacked));
-  add("splitter.", Validate(c.splitter));
-  add("candidates.", Validate(c.candidates));
-  add("features.", Validate(c.features));
-  return out;
+  std::ostringstream out;
+  AppendPrefixed(out, "ground.", Validate(c.ground));
+  AppendPrefixed(out, "clustering.", Validate(c.clustering));
+  AppendPrefixed(out, "stacked.", Validate(c.stacked));
+  AppendPrefixed(out, "splitter.", Validate(c.splitter));
+  AppendPrefixed(out, "candidates.", Validate(c.candidates));
+  AppendPrefixed(out, "features.", Validate(c.features));
+  return out.str();
 }
 
 std::string ModelLayout(const HumanFeatureConfig& features) {
