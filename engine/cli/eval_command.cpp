@@ -294,10 +294,15 @@ int Evaluate(const EvalArgs& args) {
           {{"label", c.label}, {"name", c.name}, {"distance_m", StatsJson(c.distance)}});
     j["per_class"] = classes;
 
-    const fs::path actors_path = truth_dir / "ground_truth" / "actors.csv";
+    fs::path actors_path = truth_dir / "ground_truth" / "actors.csv";
     bool have_actors = true;
-    for (const auto& dir : truth_dirs)
-      have_actors &= fs::exists(dir / "ground_truth" / "actors.csv");
+    for (const auto& dir : truth_dirs) {
+      if (!fs::exists(dir / "ground_truth" / "actors.csv")) {
+        have_actors = false;
+        actors_path = dir / "ground_truth" / "actors.csv";  // the one that is missing
+        break;
+      }
+    }
     if (have_actors) {
       const auto t_dyn = std::chrono::steady_clock::now();
       // Every run's actors; ids made unique across runs (their crowds are different people).

@@ -71,11 +71,10 @@ int Merge(const MergeArgs& args) {
   if (!args.quiet) std::fprintf(stderr, "merge: aligning %zu runs ...\n", runs.size());
   MergeResult merged;
   try {
-    merged = MergeRuns(runs, config);
+    merged = MergeRuns(std::move(runs), config);
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
-  runs.clear();  // the merged result holds copies of the clouds
   const auto t_map = std::chrono::steady_clock::now();
   if (!args.quiet) std::fprintf(stderr, "merge: building the map ...\n");
   MapBuilder map = BuildMergedMap(merged, map_config);

@@ -224,8 +224,10 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
   const double min_pair2 = config.min_pair_distance * config.min_pair_distance;
   const double d2 = config.inlier_distance * config.inlier_distance;
   for (int it = 0; it < config.max_iterations; ++it) {
-    const Correspondence& a = corr[pick(rng)];
-    const Correspondence& b = corr[pick(rng)];
+    const size_t ia = pick(rng), ib = pick(rng);
+    if (ia == ib) continue;
+    const Correspondence& a = corr[ia];
+    const Correspondence& b = corr[ib];
     const Eigen::Vector2d ds = (b.source - a.source).head<2>(),
                           dt = (b.target - a.target).head<2>();
     if (ds.squaredNorm() < min_pair2) continue;
@@ -239,9 +241,12 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
         YawTransform(yaw, 0.5 * ((a.target + b.target) - rot * (a.source + b.source)));
     size_t count = 0;
     for (const auto& c : corr) count += (h * c.source - c.target).squaredNorm() <= d2;
-    if (count >= 3) hypotheses.push_back({count, h});
+    // Only hypotheses that could pass are kept (10⁶ draws would otherwise store them all).
+    if (count >= size_t(config.min_inliers)) hypotheses.push_back({count, h});
   }
-  if (hypotheses.empty()) return finish("RANSAC found no consistent triple of correspondences");
+  if (hypotheses.empty())
+    return finish("no hypothesis has " + std::to_string(config.min_inliers) + " inliers among " +
+                  std::to_string(corr.size()) + " correspondences");
 
   // Verification: the most-supported distinct hypotheses, each refit on its inliers, are
   // ranked by how much of the source's keypoints land on the target's surface. On maps of
@@ -274,6 +279,7 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
     for (const auto& p : fs.all_keypoints) on_surface += target_cloud.Nearest(t * p, verify) >= 0;
     const double overlap =
         double(on_surface) / double(std::max<size_t>(1, fs.all_keypoints.size()));
+    if (in.size() < size_t(config.min_inliers)) continue;  // the refit lost its support
     refits.emplace_back(t, overlap);
     if (overlap > best_overlap) {
       best_overlap = overlap;

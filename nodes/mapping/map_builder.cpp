@@ -74,15 +74,16 @@ void MapBuilder::AddKeyframe(uint64_t id, int64_t stamp_ns, const Eigen::Isometr
   }
   k.cloud =
       config_.keyframe_voxel > 0 ? VoxelDownsample(scratch_, config_.keyframe_voxel) : scratch_;
-  keyframes_.push_back(std::move(k));
   if (!config_.spill_dir.empty()) {
-    // Written now, so that a fault later loses nothing; dropped once it is old.
+    // Written first (a failed write leaves the builder as it was), so that a fault later
+    // loses nothing; dropped from memory once it is old.
     std::error_code ec;
     std::filesystem::create_directories(config_.spill_dir, ec);
-    io::WritePcd(config_.spill_dir / KeyframeFileName(id), keyframes_.back().cloud);
-    if (keyframes_.size() > size_t(config_.resident_keyframes))
-      Spill(keyframes_.size() - 1 - size_t(config_.resident_keyframes));
+    io::WritePcd(config_.spill_dir / KeyframeFileName(id), k.cloud);
   }
+  keyframes_.push_back(std::move(k));
+  if (!config_.spill_dir.empty() && keyframes_.size() > size_t(config_.resident_keyframes))
+    Spill(keyframes_.size() - 1 - size_t(config_.resident_keyframes));
   if (!dirty_ && config_.incremental) {
     Insert(static_cast<uint32_t>(keyframes_.size() - 1));
   } else {

@@ -97,8 +97,9 @@ class MapBuilder {
   };
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
   // The cloud of keyframes()[index], from memory or read back from its spill file. The
-  // reference is valid until the next call. Throws std::out_of_range for a bad index and
-  // std::runtime_error naming the file when a spilled cloud cannot be read.
+  // reference is valid until the next non-const call (another Cloud(), AddKeyframe,
+  // Update, map, Write). Throws std::out_of_range for a bad index and std::runtime_error
+  // naming the file when a spilled cloud cannot be read.
   const std::vector<msgs::Point>& Cloud(size_t index);
   const MapBuilderConfig& config() const { return config_; }
   std::size_t rebuilds() const { return rebuilds_; }

@@ -87,9 +87,14 @@ std::vector<msgs::Point> Submap(const PoseGraph3D& graph, int count, int first, 
 std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,
                                         const std::vector<MapBuilder::Keyframe>& keyframes,
                                         int first, int last, int frame) {
-  return Submap(
-      graph, int(keyframes.size()), first, last, frame,
-      [&](int k) -> const std::vector<msgs::Point>& { return keyframes[size_t(k)].cloud; });
+  return Submap(graph, int(keyframes.size()), first, last, frame,
+                [&](int k) -> const std::vector<msgs::Point>& {
+                  if (keyframes[size_t(k)].spilled)
+                    throw std::invalid_argument("KeyframeSubmap: keyframe " +
+                                                std::to_string(keyframes[size_t(k)].id) +
+                                                " is spilled; pass its MapBuilder");
+                  return keyframes[size_t(k)].cloud;
+                });
 }
 
 std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph, MapBuilder& map, int first,

@@ -136,7 +136,17 @@ class MapperNode : public engine::Node {
       : config_(config), mount_(config.Mount()), mapper_(config.ToMapperConfig()) {}
 
   void Open() override {
-    if (!config_.path.empty()) std::filesystem::create_directories(config_.path);
+    if (config_.path.empty()) return;
+    std::filesystem::create_directories(config_.path);
+    // An earlier run's keyframes in the same path must not mix with this run's clouds,
+    // which are written there as they are made: its index goes first, so that until this
+    // run closes the directory reads as no keyframes at all.
+    const std::filesystem::path kf = std::filesystem::path(config_.path) / "keyframes";
+    std::error_code ec;
+    std::filesystem::remove(kf / "index.txt", ec);
+    for (const auto& entry : std::filesystem::directory_iterator(kf, ec))
+      if (entry.path().filename().string().starts_with("kf_"))
+        std::filesystem::remove(entry.path(), ec);
   }
 
   void Process(engine::ProcessContext& ctx) override {

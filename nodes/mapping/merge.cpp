@@ -22,6 +22,12 @@ bool Usable(const IcpResult& r) {
   return r.status == IcpStatus::kConverged || r.status == IcpStatus::kMaxIterations;
 }
 
+Eigen::Isometry3d Orthonormalized(const Eigen::Isometry3d& t) {
+  Eigen::Isometry3d out = t;
+  out.linear() = Eigen::Quaterniond(t.rotation()).normalized().toRotationMatrix();
+  return out;
+}
+
 // The keyframes [first, end) at their poses as one cloud, downsampled to `voxel` [m]
 // (in chunks, so that a long run never holds all its points at once).
 std::vector<Eigen::Vector3f> MapPoints(const std::vector<MapBuilder::Keyframe>& keyframes,
@@ -130,7 +136,7 @@ std::string Validate(const MergeConfig& c) {
   return out.str();
 }
 
-MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config) {
+MergeResult MergeRuns(std::vector<MapRun> runs, const MergeConfig& config) {
   if (const std::string e = Validate(config); !e.empty())
     throw std::invalid_argument("MergeConfig: " + e);
   if (runs.empty()) throw std::invalid_argument("MergeRuns: no runs");
@@ -142,8 +148,8 @@ MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config
   std::vector<size_t> run_first;  // merged index of each run's first keyframe
 
   for (size_t r = 0; r < runs.size(); ++r) {
-    const MapRun& run = runs[r];
-    const auto& own = run.keyframes.keyframes;
+    MapRun& run = runs[r];
+    auto& own = run.keyframes.keyframes;
     if (own.empty()) throw std::runtime_error(run.name + ": no keyframes");
     MergeRunReport report;
     report.name = run.name;
@@ -190,11 +196,11 @@ MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config
     std::unordered_map<int, int> merged_id;
     run_first.push_back(kfs.size());
     for (size_t k = 0; k < own.size(); ++k) {
-      MapBuilder::Keyframe m = own[k];
+      MapBuilder::Keyframe m = std::move(own[k]);  // the run's clouds move into the result
       const int id = int(kfs.size());
       merged_id[int(m.id)] = id;
       m.id = uint64_t(id);
-      m.pose = t * own[k].pose;
+      m.pose = t * m.pose;
       graph.AddVertex(id, m.pose, /*fixed=*/r == 0 && k == 0);
       kfs.push_back(std::move(m));
       result.run_of_keyframe.push_back(int(r));
@@ -205,7 +211,7 @@ MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config
         throw std::runtime_error(run.name + ": edge " + std::to_string(e.from) + " -> " +
                                  std::to_string(e.to) + " names a vertex with no keyframe");
       // Not between consecutive keyframes: a loop edge, whose kernel the g2o file lost.
-      const bool loop = std::abs(e.to - e.from) > 1;
+      const bool loop = std::abs(to->second - from->second) > 1;
       graph.AddEdge(from->second, to->second, e.measurement, e.information,
                     loop ? RobustKernel::Cauchy(config.kernel_delta) : e.kernel);
     }
@@ -243,9 +249,8 @@ MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config
         if (!Usable(link) || link.fitness < config.link_min_fitness ||
             link.inlier_rmse > config.link_max_rmse || correction > config.link_max_correction)
           continue;
-        Eigen::Isometry3d z = link.t_target_source;
-        z.linear() = Eigen::Quaterniond(z.rotation()).normalized().toRotationMatrix();
-        graph.AddEdge(int(c), int(q), z, IcpEdgeInformation(link, config.effective_correspondences),
+        graph.AddEdge(int(c), int(q), Orthonormalized(link.t_target_source),
+                      IcpEdgeInformation(link, config.effective_correspondences),
                       RobustKernel::Cauchy(config.kernel_delta));
         ++report.links_added;
       }

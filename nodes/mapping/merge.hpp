@@ -99,7 +99,9 @@ struct MergeResult {
 // invalid config and std::runtime_error naming the run that cannot be aligned (no common
 // territory with the runs before it) or whose optimisation fails. The mount of the merged
 // keyframe set is the first run's.
-MergeResult MergeRuns(const std::vector<MapRun>& runs, const MergeConfig& config = {});
+// The runs are taken by value: their clouds move into the result (pass std::move(runs) to
+// hold each cloud once).
+MergeResult MergeRuns(std::vector<MapRun> runs, const MergeConfig& config = {});
 
 // The map of a merge: every keyframe at its pose, in id order (later runs update earlier
 // ones where they see through what was there).

@@ -221,6 +221,49 @@ TEST_F(EvalCli, AlignmentAndTruthFrameAndTiles) {
   EXPECT_FALSE(j.contains("map"));
 }
 
+// A merged map's trajectory against the truths of its runs: a second run an hour later
+// (the same drive, shifted in time). Joined, the ATE is the one run's; the runs' junction
+// is no RPE pair; the same truth twice is an error.
+TEST_F(EvalCli, ScoresAMergedTrajectoryAgainstSeveralTruths) {
+  const fs::path truth2 = *root_ / "sim2", merged = *root_ / "merged";
+  fs::create_directories(truth2 / "ground_truth");
+  fs::create_directories(merged);
+  constexpr int64_t kHour = 3600'000000000LL;
+  const auto shifted = [&](const fs::path& from, const fs::path& to) {
+    auto t = ReadTum(from);
+    for (auto& p : t) p.stamp_ns += kHour;
+    WriteTum(to, t);
+    return t;
+  };
+  shifted(Truth() / "ground_truth" / "trajectory.tum", truth2 / "ground_truth" / "trajectory.tum");
+  shifted(Truth() / "ground_truth" / "lidar.tum", truth2 / "ground_truth" / "lidar.tum");
+  fs::copy_file(Truth() / "summary.json", truth2 / "summary.json");
+  auto both = ReadTum(Run() / "trajectory.tum");
+  const size_t one = both.size();
+  // The second run 0.1 m off the other way: were the junction an RPE pair, it would
+  // carry 0.2 m.
+  auto second = shifted(Run() / "trajectory.tum", merged / "second.tum");
+  for (auto& p : second) p.position.y() -= 0.2;
+  both.insert(both.end(), second.begin(), second.end());
+  WriteTum(merged / "trajectory.tum", both);
+
+  const fs::path report = merged / "eval.json";
+  Result r = Navgraph({"eval", merged.string(), "--truth", Truth().string(), truth2.string(),
+                       "--no-map", "--report", report.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(Slurp(report));
+  EXPECT_EQ(j["trajectory"]["associated"].get<size_t>(), 2 * one);
+  EXPECT_NEAR(j["trajectory"]["ate_translation_m"]["rmse"].get<double>(), 0.1, 1e-3);
+  EXPECT_LT(j["trajectory"]["rpe_per_frame_translation_m"]["max"].get<double>(), 0.01);
+  EXPECT_NEAR(j["trajectory"]["truth_path_length_m"].get<double>(), 4.0, 1e-6);  // 2 × 2 m
+  EXPECT_EQ(j["inputs"]["truth_dirs"].size(), 2u);
+
+  r = Navgraph(
+      {"eval", merged.string(), "--truth", Truth().string(), Truth().string(), "--no-map"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("overlap in time"));
+}
+
 TEST_F(EvalCli, BadInputsGiveClearErrors) {
   const std::string truth = Truth().string();
   Result r = Navgraph({"eval", (*root_ / "nowhere").string(), "--truth", truth});

@@ -92,9 +92,17 @@ TEST(KeyframeIoTest, WritesABuildersSpilledKeyframesInPlace) {
   ASSERT_EQ(copied.keyframes.size(), sample.size());
   for (size_t i = 0; i < sample.size(); ++i) {
     // MapBuilder drops points nearer than min_range (1 m): compare with its own clouds.
-    EXPECT_EQ(in_place.keyframes[i].cloud.size(), builder.Cloud(i).size());
-    EXPECT_EQ(copied.keyframes[i].cloud.size(), builder.Cloud(i).size());
+    const std::vector<msgs::Point> cloud = builder.Cloud(i);
+    ASSERT_EQ(in_place.keyframes[i].cloud.size(), cloud.size());
+    ASSERT_EQ(copied.keyframes[i].cloud.size(), cloud.size());
+    for (size_t j = 0; j < cloud.size(); ++j) {
+      EXPECT_EQ(in_place.keyframes[i].cloud[j].x, cloud[j].x);
+      EXPECT_EQ(copied.keyframes[i].cloud[j].z, cloud[j].z);
+    }
+    EXPECT_LT((in_place.keyframes[i].pose.matrix() - sample[i].pose.matrix()).norm(), 1e-14);
   }
+  EXPECT_TRUE(builder.keyframes()[0].spilled);
+  EXPECT_FALSE(builder.keyframes().back().spilled);
   fs::remove_all(dir);
   fs::remove_all(other);
 }

@@ -84,8 +84,15 @@ TEST_F(MappingNodes, EmitsPosesAndPathsAndWritesEveryOutputAtClose) {
   // Two keyframe clouds in memory, the rest spilled to path/keyframes as they are made.
   const auto values = Values({{"path", dir.string()}, {"mount_z", 1.5}, {"resident_keyframes", 2}});
   ASSERT_EQ(t->check(values), "");
+  // An earlier run's keyframes in the same path: gone at Open, so they cannot mix with
+  // this run's clouds.
+  fs::create_directories(dir / "keyframes");
+  std::ofstream(dir / "keyframes" / "index.txt") << "navgraph_keyframes 1\n";
+  std::ofstream(dir / "keyframes" / "kf_000999.pcd") << "stale";
   auto node = t->make_node(values);
   node->Open();
+  EXPECT_FALSE(fs::exists(dir / "keyframes" / "index.txt"));
+  EXPECT_FALSE(fs::exists(dir / "keyframes" / "kf_000999.pcd"));
   int paths = 0;
   for (int i = 0; i < 12; ++i) {
     const int64_t stamp = 1'000'000'000 + i * 500'000'000LL;
