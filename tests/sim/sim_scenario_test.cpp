@@ -36,6 +36,20 @@ TEST(SimScenario, ShippedScenariosLoad) {
   EXPECT_EQ(m.world.source, WorldSpec::Source::kOsm);
   ASSERT_TRUE(m.world.osm.bbox.has_value());
   EXPECT_EQ(m.route.kind, RouteSpec::Kind::kWaypoints);
+  // The merge example's runs and the memory scenario: the default city, other routes and
+  // hours (the merge needs distinct times: navgraph eval refuses runs that overlap).
+  int64_t last_start = 0;
+  for (const char* file : {"merge/run1", "merge/run2", "merge/run3", "memory/two_laps"}) {
+    SCOPED_TRACE(file);
+    const Scenario s =
+        LoadScenario(std::string(NAVGRAPH_SOURCE_DIR) + "/graphs/scenarios/" + file + ".yaml");
+    EXPECT_EQ(s.world.city.seed, 7u);
+    EXPECT_EQ(s.route.kind, RouteSpec::Kind::kWaypoints);
+    if (std::string(file).starts_with("merge/")) {
+      EXPECT_GT(s.start_time_ns, last_start);
+    }
+    last_start = s.start_time_ns;
+  }
 }
 
 TEST(SimScenario, SectionsSetTheirConfigs) {
