@@ -174,6 +174,8 @@ std::string Validate(const GlobalRegistrationConfig& c) {
   if (c.min_inliers < 2) AddViolation(out, "min_inliers", c.min_inliers, "min_inliers >= 2");
   if (!(c.min_overlap >= 0 && c.min_overlap <= 1))
     AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");
+  if (!(c.max_ambiguity > 0 && c.max_ambiguity <= 1))
+    AddViolation(out, "max_ambiguity", c.max_ambiguity, "0 < max_ambiguity <= 1");
   return out.str();
 }
 
@@ -302,6 +304,13 @@ GlobalRegistrationResult GlobalRegister(std::span<const Eigen::Vector3f> target,
     m << "the best hypothesis has " << r.inliers << " inliers of " << corr.size()
       << " correspondences (needs " << config.min_inliers << ") and an overlap of " << r.overlap
       << " (needs " << config.min_overlap << ")";
+    return finish(m.str());
+  }
+  if (r.runner_up_overlap >= config.max_ambiguity * r.overlap) {
+    std::ostringstream m;
+    m << "ambiguous: a different alignment covers " << r.runner_up_overlap
+      << " of the keypoints against the best one's " << r.overlap << " (max_ambiguity "
+      << config.max_ambiguity << ")";
     return finish(m.str());
   }
   r.ok = true;

@@ -56,6 +56,9 @@ struct GlobalRegistrationConfig {
   // as failed.
   int min_inliers = 6;
   double min_overlap = 0.3;
+  // ... and a clear winner: a distinct alignment (≥ inlier_distance or 2° away) whose
+  // overlap reaches this share of the best's makes the result ambiguous, a failure.
+  double max_ambiguity = 0.95;
 };
 
 // "" if valid, else one "<field> = <value>. Violated constraint: ..." line per problem.

@@ -171,6 +171,11 @@ struct IcpResult {
   Eigen::Isometry3d t_target_source = Eigen::Isometry3d::Identity();
   bool converged = false;  // status == kConverged
   IcpStatus status = IcpStatus::kTooFewPoints;
+  // An estimate to judge by its fitness and RMSE: converged, or stopped at max_iterations
+  // (still improving, not failed).
+  bool usable() const {
+    return status == IcpStatus::kConverged || status == IcpStatus::kMaxIterations;
+  }
   std::string message;  // why it stopped, with the figures (human-readable)
   int iterations = 0;   // Gauss–Newton updates made
   // At the final estimate: the share of source points (after downsampling) with a target

@@ -18,13 +18,7 @@ bool Finite(const Eigen::Isometry3d& pose) { return pose.matrix().allFinite(); }
 
 std::string Validate(const MapBuilderConfig& c) {
   std::ostringstream out;
-  if (const auto map = Validate(c.map); !map.empty()) {
-    std::istringstream lines(map);
-    for (std::string line; std::getline(lines, line);) {
-      if (out.tellp() > 0) out << '\n';
-      out << "map." << line;
-    }
-  }
+  AppendPrefixed(out, "map.", Validate(c.map));
   if (!(c.keyframe_voxel >= 0))
     AddViolation(out, "keyframe_voxel", c.keyframe_voxel, "keyframe_voxel >= 0");
   if (!(c.min_range >= 0)) AddViolation(out, "min_range", c.min_range, "min_range >= 0");

@@ -215,9 +215,8 @@ MapperStep Mapper::Add(int64_t stamp_ns, const Eigen::Isometry3d& odom_sensor,
           config_.icp_edges.cloud, Prepare::kTreeAndNormals);
       const IcpResult r = Align(target, prepared, odom_delta, config_.icp_edges.icp);
       step.icp_status = r.status;
-      const bool usable =
-          (r.status == IcpStatus::kConverged || r.status == IcpStatus::kMaxIterations) &&
-          r.fitness >= config_.icp_edges.min_fitness && r.inlier_rmse <= config_.icp_edges.max_rmse;
+      const bool usable = r.usable() && r.fitness >= config_.icp_edges.min_fitness &&
+                          r.inlier_rmse <= config_.icp_edges.max_rmse;
       if (usable) {
         delta = Normalized(r.t_target_source);
         step.icp_edge = true;
@@ -288,7 +287,7 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     // Sec. 5.3: verified by ICP, coarse then fine, from the current estimate.
     const PreparedCloud target_coarse(submap, config_.loops.coarse_cloud, Prepare::kTreeAndNormals);
     const IcpResult coarse = Align(target_coarse, source_coarse, guess, config_.loops.coarse_icp);
-    if (coarse.status != IcpStatus::kConverged && coarse.status != IcpStatus::kMaxIterations) {
+    if (!coarse.usable()) {
       ++stats_.loops_rejected;
       continue;
     }
@@ -299,10 +298,8 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     const double allowed =
         config_.loops.max_correction + config_.loops.max_correction_per_metre *
                                            (s.places[query].travelled - s.places[c].travelled);
-    const bool ok =
-        (fine.status == IcpStatus::kConverged || fine.status == IcpStatus::kMaxIterations) &&
-        fine.fitness >= config_.loops.min_fitness && fine.inlier_rmse <= config_.loops.max_rmse &&
-        correction <= allowed;
+    const bool ok = fine.usable() && fine.fitness >= config_.loops.min_fitness &&
+                    fine.inlier_rmse <= config_.loops.max_rmse && correction <= allowed;
     if (!ok) {
       ++stats_.loops_rejected;
       continue;

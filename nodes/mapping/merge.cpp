@@ -18,10 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool Usable(const IcpResult& r) {
-  return r.status == IcpStatus::kConverged || r.status == IcpStatus::kMaxIterations;
-}
-
 Eigen::Isometry3d Orthonormalized(const Eigen::Isometry3d& t) {
   Eigen::Isometry3d out = t;
   out.linear() = Eigen::Quaterniond(t.rotation()).normalized().toRotationMatrix();
@@ -176,13 +172,13 @@ MergeResult MergeRuns(std::vector<MapRun> runs, const MergeConfig& config) {
       const PreparedCloud target_coarse(target, config.coarse_cloud, Prepare::kTreeAndNormals);
       const PreparedCloud source_coarse(source, config.coarse_cloud, Prepare::kPointsOnly);
       report.coarse = Align(target_coarse, source_coarse, t, config.coarse_icp);
-      if (!Usable(report.coarse))
+      if (!report.coarse.usable())
         throw std::runtime_error(run.name + ": the coarse ICP of its map failed (" +
                                  Describe(report.coarse) + ")");
       const PreparedCloud target_fine(target, config.fine_cloud, Prepare::kTreeAndNormals);
       const PreparedCloud source_fine(source, config.fine_cloud, Prepare::kPointsOnly);
       report.fine = Align(target_fine, source_fine, report.coarse.t_target_source, config.fine_icp);
-      if (!Usable(report.fine) || report.fine.fitness < config.min_overlap) {
+      if (!report.fine.usable() || report.fine.fitness < config.min_overlap) {
         std::ostringstream m;
         m << run.name << ": shares too little territory with the runs before it (fine ICP: "
           << Describe(report.fine) << "; min_overlap " << config.min_overlap << ")";
@@ -246,7 +242,7 @@ MergeResult MergeRuns(std::vector<MapRun> runs, const MergeConfig& config) {
         const PreparedCloud source(kfs[q].cloud, config.link_cloud, Prepare::kPointsOnly);
         const IcpResult link = Align(target, source, guess, config.link_icp);
         const double correction = (guess.inverse() * link.t_target_source).translation().norm();
-        if (!Usable(link) || link.fitness < config.link_min_fitness ||
+        if (!link.usable() || link.fitness < config.link_min_fitness ||
             link.inlier_rmse > config.link_max_rmse || correction > config.link_max_correction)
           continue;
         graph.AddEdge(int(c), int(q), Orthonormalized(link.t_target_source),

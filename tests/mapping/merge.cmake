@@ -4,3 +4,5 @@ navgraph_add_test(mapping_merge_test merge_test.cpp
   LIBS navgraph::mapping_merge navgraph::mapping_tum nlohmann_json::nlohmann_json
     navgraph_test_support)
 add_dependencies(mapping_merge_test navgraph)
+navgraph_add_test(mapping_global_registration_test global_registration_test.cpp
+  LIBS navgraph::mapping_merge)
