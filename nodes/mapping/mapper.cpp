@@ -103,6 +103,13 @@ std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph, MapBuilder& ma
                 [&](int k) -> const std::vector<msgs::Point>& { return map.Cloud(size_t(k)); });
 }
 
+bool VerifiedMatch(const IcpResult& r, const Eigen::Isometry3d& guess, double min_fitness,
+                   double max_rmse, double max_correction) {
+  const double correction = (guess.inverse() * r.t_target_source).translation().norm();
+  return r.usable() && r.fitness >= min_fitness && r.inlier_rmse <= max_rmse &&
+         correction <= max_correction;
+}
+
 MapperConfig::MapperConfig() {
   icp_edges.cloud.voxel_size = 0.25;
   icp_edges.icp.max_correspondence_distance = 1.0;
@@ -294,13 +301,10 @@ int Mapper::TryLoopClosures(uint32_t query, MapperStep* step) {
     const PreparedCloud target_fine(submap, config_.icp_edges.cloud, Prepare::kTreeAndNormals);
     const IcpResult fine =
         Align(target_fine, source_fine, coarse.t_target_source, config_.loops.fine_icp);
-    const double correction = (guess.inverse() * fine.t_target_source).translation().norm();
     const double allowed =
         config_.loops.max_correction + config_.loops.max_correction_per_metre *
                                            (s.places[query].travelled - s.places[c].travelled);
-    const bool ok = fine.usable() && fine.fitness >= config_.loops.min_fitness &&
-                    fine.inlier_rmse <= config_.loops.max_rmse && correction <= allowed;
-    if (!ok) {
+    if (!VerifiedMatch(fine, guess, config_.loops.min_fitness, config_.loops.max_rmse, allowed)) {
       ++stats_.loops_rejected;
       continue;
     }

@@ -112,6 +112,12 @@ struct MapperStats {
 // of an ICP edge of the pose graph.
 Eigen::Matrix<double, 6, 6> IcpEdgeInformation(const IcpResult& result, double effective);
 
+// A registration verified as a loop-closure or inter-run edge (Sec. 5.3): usable (icp.hpp),
+// at least min_fitness of the source matched, at most max_rmse [m] residual, and moved at
+// most max_correction [m] from the guess it started at (a larger move is a false match).
+bool VerifiedMatch(const IcpResult& result, const Eigen::Isometry3d& guess, double min_fitness,
+                   double max_rmse, double max_correction);
+
 // The clouds of keyframes [first, last] (clamped to the vector) in the frame of keyframe
 // `frame`, at the graph's current estimates; vertex id k is keyframes[k].
 std::vector<msgs::Point> KeyframeSubmap(const PoseGraph3D& graph,

@@ -241,9 +241,8 @@ MergeResult MergeRuns(std::vector<MapRun> runs, const MergeConfig& config) {
         const PreparedCloud target(submap, config.link_cloud, Prepare::kTreeAndNormals);
         const PreparedCloud source(kfs[q].cloud, config.link_cloud, Prepare::kPointsOnly);
         const IcpResult link = Align(target, source, guess, config.link_icp);
-        const double correction = (guess.inverse() * link.t_target_source).translation().norm();
-        if (!link.usable() || link.fitness < config.link_min_fitness ||
-            link.inlier_rmse > config.link_max_rmse || correction > config.link_max_correction)
+        if (!VerifiedMatch(link, guess, config.link_min_fitness, config.link_max_rmse,
+                           config.link_max_correction))
           continue;
         graph.AddEdge(int(c), int(q), Orthonormalized(link.t_target_source),
                       IcpEdgeInformation(link, config.effective_correspondences),

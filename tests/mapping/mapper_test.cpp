@@ -93,6 +93,23 @@ TEST(MapperTest, IcpAndLoopClosureUndoTheOdometryDrift) {
   EXPECT_LT(ghost, pillar / 20 + 1);
 }
 
+TEST(MapperTest, VerifiedMatchChecksEveryBound) {
+  IcpResult r;
+  r.status = IcpStatus::kConverged;
+  r.fitness = 0.6;
+  r.inlier_rmse = 0.05;
+  r.t_target_source = Pose(1.0, 0, 0, 0);
+  const Eigen::Isometry3d guess = Pose(0.5, 0, 0, 0);  // moved 0.5 m from the guess
+  EXPECT_TRUE(VerifiedMatch(r, guess, 0.5, 0.1, 0.6));
+  EXPECT_FALSE(VerifiedMatch(r, guess, 0.7, 0.1, 0.6));   // fitness
+  EXPECT_FALSE(VerifiedMatch(r, guess, 0.5, 0.04, 0.6));  // rmse
+  EXPECT_FALSE(VerifiedMatch(r, guess, 0.5, 0.1, 0.4));   // correction
+  r.status = IcpStatus::kMaxIterations;
+  EXPECT_TRUE(VerifiedMatch(r, guess, 0.5, 0.1, 0.6));
+  r.status = IcpStatus::kDiverged;
+  EXPECT_FALSE(VerifiedMatch(r, guess, 0.5, 0.1, 0.6));
+}
+
 TEST(MapperTest, RejectsANonFinitePose) {
   Mapper mapper;
   Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
