@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "json_output.hpp"
 #include "mapping/dynamic_points.hpp"
 #include "mapping/map_cloud.hpp"
 #include "mapping/map_render.hpp"
@@ -39,12 +40,6 @@ double Since(std::chrono::steady_clock::time_point t0) {
 json StatsJson(const ErrorStats& s) {
   return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
           {"p95", s.p95},     {"std", s.std},   {"min", s.min},   {"max", s.max}};
-}
-
-json PoseJson(const Eigen::Isometry3d& t) {
-  const Eigen::Quaterniond q(t.linear());
-  return {{"translation", {t.translation().x(), t.translation().y(), t.translation().z()}},
-          {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
 fs::path FindMap(const fs::path& run) {
@@ -174,6 +169,11 @@ int Evaluate(const EvalArgs& args) {
     truth = read_truth(frame == "lidar" ? "lidar.tum" : "trajectory.tum");
   }
   const fs::path truth_path = frame == "lidar" ? lidar_path : base_path;
+  // For messages: the truth trajectory, or the first of several runs' and how many more.
+  const std::string truth_name =
+      truth_dirs.size() == 1 ? truth_path.string()
+                             : truth_path.string() + " and the " +
+                                   std::to_string(truth_dirs.size() - 1) + " other runs' truths";
   if (truth.empty()) throw InputError(truth_path.string() + ": the trajectory has no poses");
   inputs["trajectory"] = fs::absolute(est_path).string();
   inputs["truth_trajectory"] = fs::absolute(truth_path).string();
@@ -186,8 +186,7 @@ int Evaluate(const EvalArgs& args) {
   tconfig.run_starts_ns = run_starts;
   const auto t_traj = std::chrono::steady_clock::now();
   const TrajectoryEvalResult tr = EvaluateTrajectory(estimate, truth, tconfig);
-  if (!tr.ok)
-    throw InputError(est_path.string() + " against " + truth_path.string() + ": " + tr.message);
+  if (!tr.ok) throw InputError(est_path.string() + " against " + truth_name + ": " + tr.message);
   {
     json& j = report["trajectory"];
     j["estimate_poses"] = tr.estimate_poses;
@@ -347,17 +346,9 @@ int Evaluate(const EvalArgs& args) {
 
   // Outputs.
   const fs::path report_path = args.report.empty() ? run / "eval.json" : fs::path(args.report);
-  {
-    const fs::path tmp = report_path.string() + ".tmp";
-    std::ofstream out(tmp);
-    out << report.dump(2) << "\n";
-    out.close();
-    std::error_code ec;
-    if (!out || (fs::rename(tmp, report_path, ec), ec)) {
-      fs::remove(tmp, ec);
-      std::fprintf(stderr, "navgraph eval: %s: cannot write the report\n", report_path.c_str());
-      return kOutputFailed;
-    }
+  if (!WriteJsonFile(report_path, report)) {
+    std::fprintf(stderr, "navgraph eval: %s: cannot write the report\n", report_path.c_str());
+    return kOutputFailed;
   }
   if (!args.png.empty()) {
     RenderConfig rc;
@@ -378,7 +369,7 @@ int Evaluate(const EvalArgs& args) {
 
   if (!args.quiet) {
     std::printf("navgraph eval: %s against %s (%s frame, align %s)\n", est_path.c_str(),
-                truth_path.c_str(), frame.c_str(), AlignmentName(*alignment));
+                truth_name.c_str(), frame.c_str(), AlignmentName(*alignment));
     std::printf(
         "trajectory: %zu poses, %zu associated (%zu interpolated), %zu unmatched; "
         "%.1f s, truth path %.1f m (matched %.1f m)\n",

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "json_output.hpp"
 #include "mapping/keyframe_io.hpp"
 #include "mapping/map_render.hpp"
 #include "mapping/merge.hpp"
@@ -29,14 +30,6 @@ struct InputError : std::runtime_error {
 struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-json PoseJson(const Eigen::Isometry3d& t) {
-  const Eigen::Quaterniond q(t.linear());
-  const double yaw = std::atan2(t.linear()(1, 0), t.linear()(0, 0));
-  return {{"translation", {t.translation().x(), t.translation().y(), t.translation().z()}},
-          {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
-          {"yaw_deg", yaw * 180.0 / M_PI}};
-}
 
 json IcpJson(const IcpResult& r) {
   return {{"status", ToString(r.status)},
@@ -163,22 +156,15 @@ int Merge(const MergeArgs& args) {
       {"merge", merged.seconds},
       {"map", map_seconds},
       {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()}};
-  {
-    const fs::path path = out / "merge.json", tmp = out / "merge.json.tmp";
-    std::ofstream f(tmp);
-    f << report.dump(2) << '\n';
-    f.close();
-    std::error_code ec;
-    if (!f || (fs::rename(tmp, path, ec), ec)) throw OutputError(path.string() + ": cannot write");
-  }
+  if (!WriteJsonFile(out / "merge.json", report))
+    throw OutputError((out / "merge.json").string() + ": cannot write");
   if (!args.quiet) {
     std::printf("navgraph merge: %zu runs -> %s\n", merged.runs.size(), out.c_str());
     for (const auto& m : merged.runs) {
-      const double yaw = std::atan2(m.t_merged_run.linear()(1, 0), m.t_merged_run.linear()(0, 0));
       std::printf("  %-24s %5d keyframes  at (%8.2f, %8.2f, %6.2f) m, yaw %7.2f deg",
                   m.name.c_str(), m.keyframes, m.t_merged_run.translation().x(),
                   m.t_merged_run.translation().y(), m.t_merged_run.translation().z(),
-                  yaw * 180.0 / M_PI);
+                  YawDegrees(m.t_merged_run));
       if (m.first_id > 0)
         std::printf("  overlap %.2f, rmse %.3f m, links %d/%d", m.fine.fitness, m.fine.inlier_rmse,
                     m.links_added, m.links_tried);

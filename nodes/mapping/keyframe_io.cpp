@@ -126,8 +126,7 @@ void WriteKeyframes(const fs::path& dir, const Eigen::Isometry3d& mount, MapBuil
   const bool in_place =
       !builder.config().spill_dir.empty() && fs::equivalent(builder.config().spill_dir, dir, ec);
   Write(dir, mount, builder.keyframes(), [&](size_t i, const fs::path& file) {
-    if (in_place && builder.keyframes()[i].spilled) return;  // written when it was spilled
-    if (in_place && fs::exists(file)) return;  // every cloud is written as it is added
+    if (in_place && fs::exists(file)) return;  // the builder wrote it when it was added
     io::WritePcd(file, builder.Cloud(i), /*binary=*/true);
   });
 }

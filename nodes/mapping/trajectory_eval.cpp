@@ -180,15 +180,16 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
   r.estimate_poses = estimate.size();
   r.truth_poses = truth.size();
   r.alignment = config.alignment;
-  // The truth's path, not bridging the gaps between runs.
-  for (size_t i = 1; i < truth.size(); ++i) {
-    const bool bridge = !config.run_starts_ns.empty() &&
-                        std::upper_bound(config.run_starts_ns.begin(), config.run_starts_ns.end(),
-                                         truth[i - 1].stamp_ns) !=
-                            std::upper_bound(config.run_starts_ns.begin(),
-                                             config.run_starts_ns.end(), truth[i].stamp_ns);
-    if (!bridge) r.truth_path_length += (truth[i].position - truth[i - 1].position).norm();
-  }
+  // The run a stamp belongs to (config.run_starts_ns): pairs, segments and path lengths
+  // stay within one.
+  const auto run_of = [&](int64_t stamp) {
+    return size_t(
+        std::upper_bound(config.run_starts_ns.begin(), config.run_starts_ns.end(), stamp) -
+        config.run_starts_ns.begin());
+  };
+  for (size_t i = 1; i < truth.size(); ++i)
+    if (run_of(truth[i - 1].stamp_ns) == run_of(truth[i].stamp_ns))
+      r.truth_path_length += (truth[i].position - truth[i - 1].position).norm();
   if (const std::string e = Validate(config); !e.empty()) {
     r.message = "TrajectoryEvalConfig: " + e;
     return r;
@@ -221,12 +222,8 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const TrajectoryPoint> estimat
   r.alignment_transform = T;
 
   // Distance travelled along the truth, for the % figures and the segments.
-  // The run of each pose (config.run_starts_ns): pairs and segments stay within one.
   std::vector<size_t> run(a.size(), 0);
-  for (size_t i = 0; i < a.size(); ++i)
-    run[i] = size_t(
-        std::upper_bound(config.run_starts_ns.begin(), config.run_starts_ns.end(), a[i].stamp_ns) -
-        config.run_starts_ns.begin());
+  for (size_t i = 0; i < a.size(); ++i) run[i] = run_of(a[i].stamp_ns);
   std::vector<double> dist(a.size(), 0.0);
   for (size_t i = 1; i < a.size(); ++i)
     dist[i] = dist[i - 1] + (run[i] == run[i - 1]

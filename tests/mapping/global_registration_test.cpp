@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace navgraph::mapping {
@@ -76,6 +77,10 @@ TEST(GlobalRegistration, AnAlternativeNearTheBestIsRefusedAsAmbiguous) {
   ASSERT_GT(all.overlap, 0.5) << all.message;
   ASSERT_GT(all.runner_up_overlap, 0.0);
   const double ratio = all.runner_up_overlap / all.overlap;
+  // The figures docs/mapping-merge.md quotes (the second copy is not among the verified
+  // alternatives, so the ratio stays below the default max_ambiguity).
+  std::printf("overlap %.3f, runner-up %.3f, ratio %.3f\n", all.overlap, all.runner_up_overlap,
+              ratio);
   c.max_ambiguity = ratio - 0.01;
   const GlobalRegistrationResult refused = GlobalRegister(target, source, c);
   EXPECT_FALSE(refused.ok);

@@ -10,7 +10,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "navgraph/log/mcap.hpp"
 #include "net/udp_socket.hpp"
@@ -43,6 +45,35 @@ std::string Url(uint16_t port) { return "udp://127.0.0.1:" + std::to_string(port
 size_t Files(const fs::path& dir) {
   if (!fs::is_directory(dir)) return 0;
   return static_cast<size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+// graph_file run live against `navgraph sim --live` over loopback: the graph first,
+// listening; then the simulator for `seconds`; then, after `settle_ms` for the graph to
+// drain, a stop (SIGINT), which writes its outputs. Logs in dir/graph.log and dir/sim.log.
+void RunGraphOnLiveSimulator(const char* graph_file, const fs::path& dir, const char* seconds,
+                             const std::vector<std::string>& sets, int settle_ms) {
+  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM),
+                 gyro = FreePort(SOCK_DGRAM);
+  std::vector<std::string> args = {"run",   graph_file,
+                                   "--out", (dir / "live").string(),
+                                   "--set", "lidar_url=" + Url(lidar),
+                                   "--set", "odom_url=" + Url(wheels),
+                                   "--set", "gyro_url=" + Url(gyro)};
+  for (const auto& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  args.push_back("-q");
+  const pid_t graph = Spawn(args, dir / "graph.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(settle_ms));
+  const pid_t sim =
+      Spawn({"sim", kSmall, "--live", "--duration", seconds, "--lidar-url", Url(lidar),
+             "--wheel-url", Url(wheels), "--gyro-url", Url(gyro), "--gnss-listen", ""},
+            dir / "sim.log");
+  EXPECT_EQ(Wait(sim), 0) << Slurp(dir / "sim.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(settle_ms));
+  kill(graph, SIGINT);
+  EXPECT_EQ(Wait(graph), 130) << Slurp(dir / "graph.log");
 }
 
 TEST(SimLive, PacketsComeAtTheSensorRateAndDecode) {
@@ -98,22 +129,7 @@ TEST(SimLive, TheSameGraphRunsOnTheLiveSimulatorAndOnItsLog) {
   const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_live_graph";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM),
-                 gyro = FreePort(SOCK_DGRAM);
-  // The graph first, listening; then the simulator, live.
-  const pid_t graph = Spawn(
-      {"run", kGraph, "--out", (dir / "live").string(), "--set", "lidar_url=" + Url(lidar), "--set",
-       "odom_url=" + Url(wheels), "--set", "gyro_url=" + Url(gyro), "--set", "every=1", "-q"},
-      dir / "graph.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const pid_t sim =
-      Spawn({"sim", kSmall, "--live", "--duration", "2", "--lidar-url", Url(lidar), "--wheel-url",
-             Url(wheels), "--gyro-url", Url(gyro), "--gnss-listen", ""},
-            dir / "sim.log");
-  EXPECT_EQ(Wait(sim), 0) << Slurp(dir / "sim.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  kill(graph, SIGINT);
-  EXPECT_EQ(Wait(graph), 130) << Slurp(dir / "graph.log");
+  RunGraphOnLiveSimulator(kGraph, dir, "2", {"every=1"}, 500);
   // ~20 revolutions, the first partial: obstacles and ground of each.
   EXPECT_GE(Files(dir / "live" / "obstacles"), 15u) << Slurp(dir / "graph.log");
   EXPECT_GE(Files(dir / "live" / "ground"), 15u);
@@ -142,21 +158,7 @@ TEST(SimLive, TheMappingGraphBuildsAMapFromTheLiveSimulator) {
   const fs::path dir = fs::path(testing::TempDir()) / "navgraph_sim_live_mapping";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const uint16_t lidar = FreePort(SOCK_DGRAM), wheels = FreePort(SOCK_DGRAM),
-                 gyro = FreePort(SOCK_DGRAM);
-  const pid_t graph =
-      Spawn({"run", kMapping, "--out", (dir / "live").string(), "--set", "lidar_url=" + Url(lidar),
-             "--set", "odom_url=" + Url(wheels), "--set", "gyro_url=" + Url(gyro), "-q"},
-            dir / "graph.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-  const pid_t sim =
-      Spawn({"sim", kSmall, "--live", "--duration", "9", "--lidar-url", Url(lidar), "--wheel-url",
-             Url(wheels), "--gyro-url", Url(gyro), "--gnss-listen", ""},
-            dir / "sim.log");
-  EXPECT_EQ(Wait(sim), 0) << Slurp(dir / "sim.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  kill(graph, SIGINT);
-  EXPECT_EQ(Wait(graph), 130) << Slurp(dir / "graph.log");
+  RunGraphOnLiveSimulator(kMapping, dir, "9", {}, 1500);
   const fs::path out = dir / "live";
   for (const char* f :
        {"map/map.pcd", "trajectory.tum", "pose_graph.g2o", "keyframes/index.txt", "mapping.json"})
