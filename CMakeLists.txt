@@ -47,7 +47,6 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io segmentation sample_consensu
 add_subdirectory(engine)
 add_subdirectory(nodes)
 add_subdirectory(drivers)
-add_subdirectory(engine/cli)
 
 if(NAVGRAPH_BUILD_TESTS)
   enable_testing()
@@ -59,7 +58,7 @@ endif()
 
 # ---- install and export the CMake package: find_package(navgraph) ----------------
 include(CMakePackageConfigHelpers)
-install(DIRECTORY engine/include/ engine/msgs/include/ DESTINATION include)
+install(DIRECTORY engine/include/ engine/msgs/include/ engine/cli/include/ DESTINATION include)
 install(DIRECTORY nodes/ drivers/ DESTINATION include/navgraph FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY engine/log/include/ DESTINATION include)
 install(EXPORT navgraphTargets NAMESPACE navgraph:: DESTINATION lib/cmake/navgraph)

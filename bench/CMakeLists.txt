@@ -32,14 +32,14 @@ target_compile_definitions(sim_bench PRIVATE NAVGRAPH_SOURCE_DIR="${PROJECT_SOUR
 navgraph_set_target_properties(sim_bench)
 
 # Perception benches, one file per part (bench/perception_*.cmake).
-foreach(part clustering features classifier tracking obstacle_grid pipeline score pictures split)
+foreach(part clustering features classifier tracking obstacle_grid pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perception_${part}.cmake)
     include(perception_${part}.cmake)
   endif()
 endforeach()
 
 # Mapping benches, one file per part (bench/mapping_*.cmake).
-foreach(part pose_graph icp slam map merge eval)
+foreach(part pose_graph icp map merge eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_${part}.cmake)
     include(mapping_${part}.cmake)
   endif()

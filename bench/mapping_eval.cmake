@@ -6,8 +6,3 @@ target_link_libraries(mapping_eval_bench PRIVATE navgraph::mapping_eval navgraph
   benchmark::benchmark)
 target_compile_definitions(mapping_eval_bench PRIVATE NAVGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 navgraph_set_target_properties(mapping_eval_bench)
-
-add_executable(mapping_truth_map mapping_truth_map.cpp)
-target_link_libraries(mapping_truth_map PRIVATE navgraph::perception_dataset navgraph::mapping_tum
-  navgraph::io CLI11::CLI11)
-navgraph_set_target_properties(mapping_truth_map)

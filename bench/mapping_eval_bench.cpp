@@ -7,8 +7,8 @@
 #include <memory>
 #include <random>
 
-#include "mapping/dynamic_points.hpp"
-#include "mapping/surface_distance.hpp"
+#include "mapping/eval/dynamic_points.hpp"
+#include "mapping/eval/surface_distance.hpp"
 #include "sim/core/scenario.hpp"
 #include "sim/core/simulator.hpp"
 

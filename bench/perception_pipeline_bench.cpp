@@ -15,10 +15,10 @@
 
 #include "perception/front_end.hpp"
 #include "perception/human_remover.hpp"
-#include "perception/labelled_scans.hpp"
 #include "perception/obstacle_grid.hpp"
 #include "perception/people_tracker.hpp"
 #include "perception/svm_classifier.hpp"
+#include "perception/training/labelled_scans.hpp"
 
 namespace {
 

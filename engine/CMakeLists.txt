@@ -25,3 +25,6 @@ navgraph_add_library(NAME engine
 # Logs: MCAP reader/writer (navgraph::mcap, no engine dependency) and record/replay on
 # top of it (navgraph::log).
 add_subdirectory(log)
+
+# The command line without any domain (run, record, validate, nodes, graph, info).
+add_subdirectory(cli)

@@ -48,6 +48,7 @@ navgraph_add_test(cli_test cli_test.cpp LIBS navgraph::io nlohmann_json::nlohman
 add_dependencies(cli_test navgraph)
 navgraph_add_test(record_replay_test record_replay_test.cpp LIBS navgraph::log navgraph_test_support)
 navgraph_add_test(deskew_test deskew_test.cpp LIBS navgraph::localization)
+navgraph_add_test(dead_reckoning_test dead_reckoning_test.cpp LIBS navgraph::localization navgraph::odometry)
 navgraph_add_test(run_log_js_test run_log_js_test.cpp LIBS navgraph::mcap nlohmann_json::nlohmann_json)
 add_dependencies(run_log_js_test navgraph)
 navgraph_add_test(live_test live_test.cpp LIBS navgraph::log navgraph::net navgraph::nmea)
@@ -61,6 +62,9 @@ add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(mapping)
 add_subdirectory(fuzz)
+
+# The layers of docs/architecture.md: no file includes across a forbidden layer.
+include(layers.cmake)
 
 # find_package(navgraph) works for a project outside this tree.
 add_test(NAME downstream_find_package

@@ -1,8 +1,8 @@
 # drivers/odometry — the wheel-encoder and gyro/IMU line protocol -> msgs::WheelOdometry
-# and msgs::Imu, and differential-drive dead reckoning (library); the odometry.* and
+# and msgs::Imu (library); the odometry.* and
 # imu.* source nodes (adapter). See drivers/README.md.
 navgraph_add_library(NAME odometry
-  SOURCES protocol.cpp decoders.cpp dead_reckoning.cpp
+  SOURCES protocol.cpp decoders.cpp
   PUBLIC_LINK navgraph::msgs navgraph::stream
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 

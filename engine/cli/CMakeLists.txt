@@ -1,15 +1,10 @@
-add_executable(navgraph main.cpp sim_command.cpp train_svm_command.cpp optimize_command.cpp)
-target_link_libraries(navgraph PRIVATE navgraph::engine navgraph::log navgraph::nodes navgraph::sim_core CLI11::CLI11
-  navgraph::perception_frontend navgraph::perception_dataset navgraph::perception_classifier
-  navgraph::mapping_pose_graph nlohmann_json::nlohmann_json)
-# navgraph eval (docs/mapping-eval.md)
-target_sources(navgraph PRIVATE eval_command.cpp)
-target_link_libraries(navgraph PRIVATE navgraph::mapping_eval navgraph::mapping_render)
-# navgraph merge (docs/mapping-merge.md)
-target_sources(navgraph PRIVATE merge_command.cpp)
-target_link_libraries(navgraph PRIVATE navgraph::mapping_merge navgraph::mapping_tum)
-target_compile_definitions(navgraph PRIVATE NAVGRAPH_VERSION="${PROJECT_VERSION}")
-navgraph_set_target_properties(navgraph)
-# The binary sits at the top of the build tree: build/navgraph.
-set_target_properties(navgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-install(TARGETS navgraph RUNTIME DESTINATION bin)
+# navgraph::cli — the command line without any domain: the command registry, the one
+# parse, the stop signals, and the engine's own verbs (run, record, validate, nodes,
+# graph, info). Each domain adds its verbs through its registration; the navgraph binary
+# is the composition root's (nodes/main.cpp).
+navgraph_add_library(NAME cli
+  SOURCES src/cli.cpp src/engine_commands.cpp
+  PUBLIC_LINK navgraph::engine
+  PRIVATE_LINK navgraph::log CLI11::CLI11
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(navgraph_cli PRIVATE NAVGRAPH_VERSION="${PROJECT_VERSION}")

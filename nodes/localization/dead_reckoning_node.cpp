@@ -8,9 +8,9 @@
 #include <optional>
 #include <string>
 
+#include "localization/dead_reckoning.hpp"
 #include "localization/register.hpp"
 #include "navgraph/engine/registry.hpp"
-#include "odometry/dead_reckoning.hpp"
 
 namespace navgraph::localization {
 namespace {
@@ -51,7 +51,7 @@ class DeadReckoningNode : public engine::Node {
       return;  // a stamp not after the previous one: nothing new
     }
     emitted_ = true;
-    const odometry::Pose2D& p = reckoner_.pose();
+    const Pose2D& p = reckoner_.pose();
     auto out = std::make_shared<msgs::PoseStamped>();
     out->header = odom->header;
     out->header.frame_id = config_.frame_id;
@@ -62,7 +62,7 @@ class DeadReckoningNode : public engine::Node {
 
  private:
   DeadReckoningConfig config_;
-  odometry::DeadReckoner reckoner_;
+  DeadReckoner reckoner_;
   bool emitted_ = false;
 };
 

@@ -1,20 +1,13 @@
-# Scoring a mapping run against the simulator's ground truth (docs/mapping-eval.md,
-# `navgraph eval`): TUM trajectories, ATE/RPE, map-to-surface distances (Embree point
+# Scoring a mapping run against the simulator's ground truth (mapping/eval/,
+# docs/mapping-eval.md, `navgraph eval`): ATE/RPE, map-to-surface distances (Embree point
 # queries), pedestrian points left in the map, and the top-down map picture.
 #
-# mapping_tum: TUM trajectory files, Eigen only (the simulator writes its ground truth
-# with it; the mapping writes its optimised trajectory with it).
-navgraph_add_library(NAME mapping_tum
-  SOURCES mapping/tum.cpp
-  PUBLIC_LINK Eigen3::Eigen
-  INCLUDE_DIRS ${NODES_INCLUDE})
-
 find_package(embree 3 REQUIRED CONFIG)
 find_package(TBB REQUIRED)
 navgraph_add_library(NAME mapping_eval
-  SOURCES mapping/eval_stats.cpp mapping/trajectory_eval.cpp mapping/surface_distance.cpp
-    mapping/dynamic_points.cpp mapping/map_cloud.cpp
-  PUBLIC_LINK navgraph::mapping_tum Eigen3::Eigen
+  SOURCES mapping/eval/eval_stats.cpp mapping/eval/trajectory_eval.cpp
+    mapping/eval/surface_distance.cpp mapping/eval/dynamic_points.cpp mapping/eval/map_cloud.cpp
+  PUBLIC_LINK navgraph::io_tum Eigen3::Eigen
   PRIVATE_LINK embree TBB::tbb navgraph::io navgraph::msgs pcl_io pcl_common
   INCLUDE_DIRS ${NODES_INCLUDE})
 target_include_directories(navgraph_mapping_eval SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
@@ -23,7 +16,7 @@ target_include_directories(navgraph_mapping_eval SYSTEM PRIVATE ${PCL_INCLUDE_DI
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 navgraph_add_library(NAME mapping_render
   SOURCES mapping/map_render.cpp
-  PUBLIC_LINK navgraph::mapping_tum Eigen3::Eigen
+  PUBLIC_LINK navgraph::io_tum Eigen3::Eigen
   PRIVATE_LINK opencv_core opencv_imgproc opencv_imgcodecs
   INCLUDE_DIRS ${NODES_INCLUDE})
 target_include_directories(navgraph_mapping_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -56,8 +56,8 @@ std::string Validate(const RenderConfig& c) {
 }
 
 void RenderMapTopDown(const std::filesystem::path& png, std::span<const Eigen::Vector3f> points,
-                      std::span<const TrajectoryPoint> estimate,
-                      std::span<const TrajectoryPoint> truth, const RenderConfig& config,
+                      std::span<const io::TrajectoryPoint> estimate,
+                      std::span<const io::TrajectoryPoint> truth, const RenderConfig& config,
                       const RenderLayers& layers) {
   if (const std::string e = Validate(config); !e.empty())
     throw std::invalid_argument("RenderConfig: " + e);
@@ -141,7 +141,7 @@ void RenderMapTopDown(const std::filesystem::path& png, std::span<const Eigen::V
     cv::circle(image, pixel(p.x(), p.y()), config.flagged_radius, Bgr(config.flagged_color),
                cv::FILLED);
   }
-  const auto polyline = [&](std::span<const TrajectoryPoint> t, const RenderConfig::Rgb& c) {
+  const auto polyline = [&](std::span<const io::TrajectoryPoint> t, const RenderConfig::Rgb& c) {
     std::vector<cv::Point> pts;
     const auto draw = [&] {
       if (pts.size() == 1)

@@ -16,7 +16,7 @@
 #include <span>
 #include <string>
 
-#include "mapping/tum.hpp"
+#include "io/tum.hpp"
 
 namespace navgraph::mapping {
 
@@ -56,8 +56,8 @@ struct RenderLayers {
 // not match, or nothing to draw (no finite point or pose), and std::runtime_error naming
 // the file when it cannot write.
 void RenderMapTopDown(const std::filesystem::path& png, std::span<const Eigen::Vector3f> points,
-                      std::span<const TrajectoryPoint> estimate,
-                      std::span<const TrajectoryPoint> truth, const RenderConfig& config = {},
+                      std::span<const io::TrajectoryPoint> estimate,
+                      std::span<const io::TrajectoryPoint> truth, const RenderConfig& config = {},
                       const RenderLayers& layers = {});
 
 }  // namespace navgraph::mapping

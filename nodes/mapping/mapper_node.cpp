@@ -7,12 +7,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "io/tum.hpp"
 #include "mapping/keyframe_io.hpp"
 #include "mapping/map_render.hpp"
 #include "mapping/mapper.hpp"
 #include "mapping/pose_graph_io.hpp"
 #include "mapping/register.hpp"
-#include "mapping/tum.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/msgs/eigen.hpp"
 
@@ -186,13 +186,14 @@ class MapperNode : public engine::Node {
     const std::filesystem::path dir = config_.path;
     std::filesystem::create_directories(dir);
     mapper_.map_builder().Write(dir / "map");
-    std::vector<TrajectoryPoint> base, lidar;
+    std::vector<io::TrajectoryPoint> base, lidar;
     for (const auto& k : mapper_.Trajectory()) {
-      lidar.push_back(TrajectoryPoint::FromPose(k.stamp_ns, k.pose));
-      base.push_back(TrajectoryPoint::FromPose(k.stamp_ns, k.pose * mount_.inverse()));
+      lidar.push_back(io::TrajectoryPoint::FromPose(k.stamp_ns, k.pose));
+      base.push_back(io::TrajectoryPoint::FromPose(k.stamp_ns, k.pose * mount_.inverse()));
     }
-    WriteTum(dir / "trajectory.tum", base, "mapping.mapper: keyframes, robot base, map frame");
-    WriteTum(dir / "lidar_trajectory.tum", lidar, "mapping.mapper: keyframes, sensor, map frame");
+    io::WriteTum(dir / "trajectory.tum", base, "mapping.mapper: keyframes, robot base, map frame");
+    io::WriteTum(dir / "lidar_trajectory.tum", lidar,
+                 "mapping.mapper: keyframes, sensor, map frame");
     WriteG2o((dir / "pose_graph.g2o").string(), mapper_.graph());
     if (config_.keyframes) WriteKeyframes(dir / "keyframes", mount_, mapper_.map_builder());
     if (config_.png) {

@@ -3,10 +3,16 @@
 namespace navgraph::engine {
 class Registry;
 }
+namespace navgraph::cli {
+class CommandRegistry;
+}
 
 namespace navgraph::mapping {
 
 // Registers mapping.* node types.
 void RegisterMappingNodes(engine::Registry& registry);
+
+// Registers the mapping verbs: eval, merge, optimize (mapping/tools/).
+void RegisterMappingCommands(cli::CommandRegistry& commands);
 
 }  // namespace navgraph::mapping

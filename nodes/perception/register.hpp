@@ -3,6 +3,9 @@
 namespace navgraph::engine {
 class Registry;
 }
+namespace navgraph::cli {
+class CommandRegistry;
+}
 
 namespace navgraph::perception {
 
@@ -14,5 +17,8 @@ void RegisterRecognitionNodes(engine::Registry& registry);
 void RegisterSnapshotNode(engine::Registry& registry);
 // perception.obstacle_grid (called by RegisterPerceptionNodes).
 void RegisterObstacleGridNode(engine::Registry& registry);
+
+// Registers the perception verbs: train-svm (perception/tools/).
+void RegisterPerceptionCommands(cli::CommandRegistry& commands);
 
 }  // namespace navgraph::perception

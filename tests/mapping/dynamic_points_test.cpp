@@ -1,5 +1,5 @@
 // Pedestrian (and moving car) points left in a map, on a synthetic actors.csv.
-#include "mapping/dynamic_points.hpp"
+#include "mapping/eval/dynamic_points.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

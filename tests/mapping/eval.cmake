@@ -1,5 +1,5 @@
 # Tests of the run scoring of `navgraph eval` (nodes/mapping/eval.cmake; docs/mapping-eval.md).
-navgraph_add_test(mapping_tum_test tum_test.cpp LIBS navgraph::mapping_tum)
+navgraph_add_test(mapping_tum_test tum_test.cpp LIBS navgraph::io_tum)
 navgraph_add_test(mapping_trajectory_eval_test trajectory_eval_test.cpp LIBS navgraph::mapping_eval)
 navgraph_add_test(mapping_surface_distance_test surface_distance_test.cpp
   LIBS navgraph::mapping_eval navgraph::msgs)

@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "io/cloud_io.hpp"
-#include "mapping/tum.hpp"
+#include "io/tum.hpp"
 #include "navgraph/msgs/messages.hpp"
 #include "sim/core/scenario.hpp"
 #include "sim/core/simulator.hpp"
@@ -54,11 +54,11 @@ class EvalCli : public testing::Test {
     const Eigen::Vector2d dir = (simulator.route()[1] - start).normalized();
 
     // Truth: 2 s at 100 Hz along the route's first leg at 1 m/s; the lidar 1.5 m up.
-    std::vector<TrajectoryPoint> base, lidar, estimate;
+    std::vector<io::TrajectoryPoint> base, lidar, estimate;
     const Eigen::Quaterniond q(
         Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()));
     for (int i = 0; i <= 200; ++i) {
-      TrajectoryPoint p;
+      io::TrajectoryPoint p;
       p.stamp_ns = kT0 + i * 10'000'000LL;
       p.position = Eigen::Vector3d(start.x(), start.y(), 0) +
                    0.01 * i * Eigen::Vector3d(dir.x(), dir.y(), 0);
@@ -67,19 +67,19 @@ class EvalCli : public testing::Test {
       p.position.z() += 1.5;
       lidar.push_back(p);
     }
-    WriteTum(truth / "ground_truth" / "trajectory.tum", base);
-    WriteTum(truth / "ground_truth" / "lidar.tum", lidar);
+    io::WriteTum(truth / "ground_truth" / "trajectory.tum", base);
+    io::WriteTum(truth / "ground_truth" / "lidar.tum", lidar);
     // The estimate: 10 Hz, 5 ms after the truth's samples (interpolated), 0.1 m off along y.
     for (size_t i = 0; i + 1 < base.size(); i += 10) {
-      TrajectoryPoint p = base[i];
+      io::TrajectoryPoint p = base[i];
       p.stamp_ns += 5'000'000;
       p.position = 0.5 * (base[i].position + base[i + 1].position) + Eigen::Vector3d(0, 0.1, 0);
       estimate.push_back(p);
     }
-    WriteTum(run / "trajectory.tum", estimate);
-    std::vector<TrajectoryPoint> lidar_estimate;
+    io::WriteTum(run / "trajectory.tum", estimate);
+    std::vector<io::TrajectoryPoint> lidar_estimate;
     for (size_t i = 0; i < base.size(); i += 10) lidar_estimate.push_back(lidar[i]);
-    WriteTum(run / "lidar_trajectory.tum", lidar_estimate);
+    io::WriteTum(run / "lidar_trajectory.tum", lidar_estimate);
 
     // A standing pedestrian 3 m along the route, and one who never comes near the map.
     std::ofstream actors(truth / "ground_truth" / "actors.csv");
@@ -230,22 +230,22 @@ TEST_F(EvalCli, ScoresAMergedTrajectoryAgainstSeveralTruths) {
   fs::create_directories(merged);
   constexpr int64_t kHour = 3600'000000000LL;
   const auto shifted = [&](const fs::path& from, const fs::path& to) {
-    auto t = ReadTum(from);
+    auto t = io::ReadTum(from);
     for (auto& p : t) p.stamp_ns += kHour;
-    WriteTum(to, t);
+    io::WriteTum(to, t);
     return t;
   };
   shifted(Truth() / "ground_truth" / "trajectory.tum", truth2 / "ground_truth" / "trajectory.tum");
   shifted(Truth() / "ground_truth" / "lidar.tum", truth2 / "ground_truth" / "lidar.tum");
   fs::copy_file(Truth() / "summary.json", truth2 / "summary.json");
-  auto both = ReadTum(Run() / "trajectory.tum");
+  auto both = io::ReadTum(Run() / "trajectory.tum");
   const size_t one = both.size();
   // The second run 0.1 m off the other way: were the junction an RPE pair, it would
   // carry 0.2 m.
   auto second = shifted(Run() / "trajectory.tum", merged / "second.tum");
   for (auto& p : second) p.position.y() -= 0.2;
   both.insert(both.end(), second.begin(), second.end());
-  WriteTum(merged / "trajectory.tum", both);
+  io::WriteTum(merged / "trajectory.tum", both);
 
   const fs::path report = merged / "eval.json";
   Result r = Navgraph({"eval", merged.string(), "--truth", Truth().string(), truth2.string(),
@@ -300,7 +300,7 @@ TEST_F(EvalCli, BadInputsGiveClearErrors) {
 
   // Stamps of another clock: nothing associates.
   const fs::path other = *root_ / "other.tum";
-  WriteTum(other, std::vector<TrajectoryPoint>(1));
+  io::WriteTum(other, std::vector<io::TrajectoryPoint>(1));
   r = Navgraph(
       {"eval", Run().string(), "--truth", truth, "--no-map", "--trajectory", other.string()});
   EXPECT_EQ(r.code, 2);

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/cloud_io.hpp"
-#include "mapping/map_cloud.hpp"
+#include "mapping/eval/map_cloud.hpp"
 #include "mapping/map_render.hpp"
 
 namespace navgraph::mapping {
@@ -81,9 +81,9 @@ TEST(MapRender, DrawsPointsTrajectoriesAndFlaggedPoints) {
   std::vector<Eigen::Vector3f> pts;
   for (int x = 0; x < 1000; ++x)  // 50 m × 25 m, denser than the pixels
     for (int y = 0; y < 500; ++y) pts.emplace_back(0.05f * x, 0.05f * y, 0.01f * y);
-  std::vector<TrajectoryPoint> est, truth;
+  std::vector<io::TrajectoryPoint> est, truth;
   for (int i = 0; i <= 50; ++i) {
-    TrajectoryPoint p;
+    io::TrajectoryPoint p;
     p.stamp_ns = i;
     p.position = Eigen::Vector3d(i, 12.55, 0);  // pixel centres
     truth.push_back(p);

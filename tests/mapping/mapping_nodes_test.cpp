@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "io/cloud_io.hpp"
+#include "io/tum.hpp"
 #include "mapping/merge.hpp"
 #include "mapping/pose_graph_io.hpp"
-#include "mapping/tum.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "register_all.hpp"
 #include "support/fake_context.hpp"
@@ -114,7 +114,7 @@ TEST_F(MappingNodes, EmitsPosesAndPathsAndWritesEveryOutputAtClose) {
                         "pose_graph.g2o", "keyframes/index.txt", "map.png", "mapping.json"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
-  const auto trajectory = mapping::ReadTum(dir / "trajectory.tum");
+  const auto trajectory = io::ReadTum(dir / "trajectory.tum");
   ASSERT_EQ(int(trajectory.size()), paths);
   // ICP, not the 4 % too long odometry, placed the last keyframe (the truth: 0.75 m per
   // revolution, base at z = 0).
@@ -168,7 +168,7 @@ TEST(SimMappingGraph, BuildsAMapFromTheSimulatorInTheGraph) {
   std::stringstream text;
   text << json.rdbuf();
   EXPECT_NE(text.str().find("\"keyframes\""), std::string::npos);
-  const auto trajectory = mapping::ReadTum(dir / "trajectory.tum");
+  const auto trajectory = io::ReadTum(dir / "trajectory.tum");
   ASSERT_GE(trajectory.size(), 8u);
   double path = 0;
   for (size_t i = 1; i < trajectory.size(); ++i)

@@ -12,10 +12,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "io/tum.hpp"
 #include "mapping/keyframe_io.hpp"
 #include "mapping/mapper.hpp"
 #include "mapping/pose_graph_io.hpp"
-#include "mapping/tum.hpp"
 #include "support/process.hpp"
 #include "synthetic_yard.hpp"
 
@@ -233,7 +233,7 @@ TEST_F(MergeTest, CliMergesRunDirectoriesAndReportsBadInput) {
   EXPECT_GT(report["runs"][1]["links_added"].get<int>(), 3);
   const size_t n = a_->keyframes.keyframes.size() + b_->keyframes.keyframes.size();
   EXPECT_EQ(report["graph"]["vertices"].get<size_t>(), n);
-  EXPECT_EQ(ReadTum(out / "trajectory.tum").size(), n);
+  EXPECT_EQ(io::ReadTum(out / "trajectory.tum").size(), n);
   // The merged output is itself a run that can be merged again.
   const MapRun again = ReadMapRun(out);
   EXPECT_EQ(again.keyframes.keyframes.size(), n);

@@ -1,5 +1,5 @@
 // Map-to-surface distances against meshes with known answers: a ground plane and a box.
-#include "mapping/surface_distance.hpp"
+#include "mapping/eval/surface_distance.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // ATE / RPE / association / Umeyama on trajectories with known answers.
-#include "mapping/trajectory_eval.hpp"
+#include "mapping/eval/trajectory_eval.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,11 +12,11 @@ namespace {
 constexpr int64_t kT0 = 1780304400'000000000LL;
 
 // A planar loop-ish path at 100 Hz: straight, then a curve, heading along the motion.
-std::vector<TrajectoryPoint> Truth(double seconds = 60.0, double speed = 1.5) {
-  std::vector<TrajectoryPoint> t;
+std::vector<io::TrajectoryPoint> Truth(double seconds = 60.0, double speed = 1.5) {
+  std::vector<io::TrajectoryPoint> t;
   double x = 0, y = 0, th = 0;
   for (int i = 0; i <= static_cast<int>(seconds * 100); ++i) {
-    TrajectoryPoint p;
+    io::TrajectoryPoint p;
     p.stamp_ns = kT0 + i * 10'000'000LL;
     p.position = Eigen::Vector3d(x, y, 0.1 * std::sin(0.01 * i));
     p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(th, Eigen::Vector3d::UnitZ()));
@@ -37,10 +37,10 @@ Eigen::Isometry3d SomeTransform() {
   return T;
 }
 
-std::vector<TrajectoryPoint> Transformed(const std::vector<TrajectoryPoint>& t,
-                                         const Eigen::Isometry3d& T) {
-  std::vector<TrajectoryPoint> out;
-  for (const auto& p : t) out.push_back(TrajectoryPoint::FromPose(p.stamp_ns, T * p.pose()));
+std::vector<io::TrajectoryPoint> Transformed(const std::vector<io::TrajectoryPoint>& t,
+                                             const Eigen::Isometry3d& T) {
+  std::vector<io::TrajectoryPoint> out;
+  for (const auto& p : t) out.push_back(io::TrajectoryPoint::FromPose(p.stamp_ns, T * p.pose()));
   return out;
 }
 
@@ -73,7 +73,7 @@ TEST(TrajectoryEval, AgainstItselfEverythingIsZero) {
 }
 
 TEST(TrajectoryEval, PathLengthOfAStraightLine) {
-  std::vector<TrajectoryPoint> t(11);
+  std::vector<io::TrajectoryPoint> t(11);
   for (int i = 0; i <= 10; ++i) {
     t[i].stamp_ns = i * 1'000'000'000LL;
     t[i].position = Eigen::Vector3d(3.0 * i, 4.0 * i, 0);
@@ -144,7 +144,7 @@ TEST(TrajectoryEval, InterpolatesTheTruthBetweenItsSamples) {
   const auto t = Truth(10);
   // Estimate at 10 Hz, 3 ms after the truth's samples: the interpolated truth is the
   // line between them, so the truth itself sampled there gives zero error.
-  std::vector<TrajectoryPoint> e;
+  std::vector<io::TrajectoryPoint> e;
   TrajectoryEvalConfig c;
   for (int i = 0; i + 1 < static_cast<int>(t.size()); i += 10) {
     const int64_t s = t[i].stamp_ns + 3'000'000;
@@ -170,7 +170,7 @@ TEST(TrajectoryEval, InterpolatesTheTruthBetweenItsSamples) {
   EXPECT_EQ(n.associated, e.size());
   EXPECT_NEAR(n.ate_translation.median, 1.5 * 0.003, 2e-4);
   // Stamps outside the truth, beyond max_time_difference: unmatched.
-  std::vector<TrajectoryPoint> late{e.back(), e.back()};
+  std::vector<io::TrajectoryPoint> late{e.back(), e.back()};
   late[0].stamp_ns = t.back().stamp_ns + 50'000'000;
   late[1].stamp_ns = t.back().stamp_ns + 60'000'000;
   const auto u = EvaluateTrajectory(late, t, c);
@@ -185,14 +185,14 @@ TEST(TrajectoryEval, RpeOfAKnownDrift) {
   // length d it travels L = 1.01 d along an arc of curvature k, ending at
   // (sin(kL)/k, (1 - cos(kL))/k) in its start frame against the truth's (d, 0), turned by kL.
   constexpr double k = 0.001;
-  std::vector<TrajectoryPoint> t, e;
+  std::vector<io::TrajectoryPoint> t, e;
   double x = 0, y = 0, yaw = 0;
   for (int i = 0; i <= 20000; ++i) {  // 200 m at 100 Hz
-    TrajectoryPoint p;
+    io::TrajectoryPoint p;
     p.stamp_ns = kT0 + i * 10'000'000LL;
     p.position = Eigen::Vector3d(0.01 * i, 0, 0);
     t.push_back(p);
-    TrajectoryPoint q = p;
+    io::TrajectoryPoint q = p;
     q.position = Eigen::Vector3d(x, y, 0);
     q.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
     e.push_back(q);
@@ -243,10 +243,10 @@ TEST(TrajectoryEval, RunsOfAMergedTrajectoryAreNotBridged) {
   const auto t1 = Truth(60);
   auto t2 = Transformed(Truth(60), SomeTransform());
   for (auto& p : t2) p.stamp_ns += 3600'000000000LL;
-  std::vector<TrajectoryPoint> truth = t1, estimate = t1;
+  std::vector<io::TrajectoryPoint> truth = t1, estimate = t1;
   truth.insert(truth.end(), t2.begin(), t2.end());
   for (const auto& p : t2) {
-    TrajectoryPoint q = p;
+    io::TrajectoryPoint q = p;
     q.position += Eigen::Vector3d(5, 0, 0);
     estimate.push_back(q);
   }

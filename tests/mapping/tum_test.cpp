@@ -1,5 +1,5 @@
 // TUM trajectory files: round trip, exact stamps, and errors naming file:line.
-#include "mapping/tum.hpp"
+#include "io/tum.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace navgraph::mapping {
+namespace navgraph::io {
 namespace {
 
 namespace fs = std::filesystem;
@@ -111,4 +111,4 @@ TEST(Tum, PoseConversionsAgree) {
 }
 
 }  // namespace
-}  // namespace navgraph::mapping
+}  // namespace navgraph::io

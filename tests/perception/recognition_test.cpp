@@ -9,8 +9,8 @@
 
 #include "perception/front_end.hpp"
 #include "perception/human_candidates.hpp"
-#include "perception/labelled_scans.hpp"
 #include "perception/top_down.hpp"
+#include "perception/training/labelled_scans.hpp"
 
 namespace navgraph::perception {
 namespace {

@@ -1,7 +1,7 @@
 navgraph_add_test(sim_lidar_test sim_lidar_test.cpp LIBS navgraph::sim_core navgraph::sim_mesh navgraph::net)
 navgraph_add_test(sim_scenario_test sim_scenario_test.cpp LIBS navgraph::sim_core)
 navgraph_add_test(sim_run_test sim_run_test.cpp
-  LIBS navgraph::sim_core navgraph::log navgraph::net navgraph::velodyne)
+  LIBS navgraph::sim_tools navgraph::log navgraph::net navgraph::velodyne)
 navgraph_add_test(sim_live_test sim_live_test.cpp
   LIBS navgraph::net navgraph::odometry navgraph::velodyne navgraph::mcap
        nlohmann_json::nlohmann_json)

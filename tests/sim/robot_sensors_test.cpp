@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "localization/dead_reckoning.hpp"
 #include "nmea/decoder.hpp"
-#include "odometry/dead_reckoning.hpp"
 #include "odometry/decoders.hpp"
 #include "sim/robot/robot.hpp"
 #include "sim/robot/sensors.hpp"
@@ -45,7 +45,7 @@ const std::vector<Eigen::Vector2d> kLRoute = {{0, 0}, {30, 0}, {30, 20}, {10, 20
 
 struct WheelRun {
   std::vector<std::string> lines;
-  odometry::Pose2D pose;  // dead-reckoned from the decoded wheel speeds
+  localization::Pose2D pose;  // dead-reckoned from the decoded wheel speeds
   double distance = 0;
   int64_t left_ticks = 0;  // decoded, unwrapped from the first value
   int64_t right_ticks = 0;
@@ -64,7 +64,7 @@ WheelRun RunWheels(const std::vector<RobotState>& states, const WheelEncoderConf
   wheel.counter_bits = decoder_bits;
   wheel.require_checksum = true;
   odometry::WheelDecoder decoder(wheel);
-  odometry::DeadReckoner reckoner(config.track_width);
+  localization::DeadReckoner reckoner(config.track_width);
   WheelRun run;
   std::vector<msgs::WheelOdometry> out;
   // Every other state (50 Hz), and the last one.

@@ -14,8 +14,8 @@
 #include "navgraph/log/codec.hpp"
 #include "navgraph/log/mcap.hpp"
 #include "net/pcap_file.hpp"
-#include "sim/core/log_writer.hpp"
 #include "sim/core/scenario.hpp"
+#include "sim/tools/log_writer.hpp"
 #include "velodyne/hdl32e.hpp"
 
 namespace navgraph::sim {
