@@ -58,7 +58,8 @@ endif()
 
 # ---- install and export the CMake package: find_package(navgraph) ----------------
 include(CMakePackageConfigHelpers)
-install(DIRECTORY engine/include/ engine/msgs/include/ engine/cli/include/ DESTINATION include)
+install(DIRECTORY engine/include/ engine/msgs/include/ engine/base/include/ engine/cli/include/
+  DESTINATION include)
 install(DIRECTORY nodes/ drivers/ DESTINATION include/navgraph FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY engine/log/include/ DESTINATION include)
 install(EXPORT navgraphTargets NAMESPACE navgraph:: DESTINATION lib/cmake/navgraph)

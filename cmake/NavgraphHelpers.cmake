@@ -1,5 +1,5 @@
 # One helper for every navgraph library: alias navgraph::<name>, C++20, warnings,
-# sanitizers, install/export. Sources are listed explicitly by the caller.
+# sanitizers, install/export, navgraph::base (the shared helpers). Sources are listed explicitly by the caller.
 function(navgraph_set_target_properties target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -22,6 +22,9 @@ function(navgraph_add_library)
   add_library(navgraph::${ARG_NAME} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME})
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_LINK} PRIVATE ${ARG_PRIVATE_LINK})
+  if(NOT ARG_NAME STREQUAL "base")
+    target_link_libraries(${target} PUBLIC navgraph::base)  # the shared helpers
+  endif()
   foreach(dir IN LISTS ARG_INCLUDE_DIRS)
     target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${dir}>)
   endforeach()

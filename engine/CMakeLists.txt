@@ -9,6 +9,9 @@ target_include_directories(navgraph_msgs INTERFACE
 target_compile_features(navgraph_msgs INTERFACE cxx_std_20)
 install(TARGETS navgraph_msgs EXPORT navgraphTargets)
 
+# The helpers every layer shares (violations, atomic writes, angles, random numbers, ...).
+add_subdirectory(base)
+
 # navgraph::engine — the runtime. No algorithm code here.
 navgraph_add_library(NAME engine
   SOURCES

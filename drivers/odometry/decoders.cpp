@@ -5,6 +5,8 @@
 #include <initializer_list>
 #include <numbers>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::odometry {
 namespace {
 
@@ -27,17 +29,17 @@ int64_t CounterStep(uint64_t previous, uint64_t current, int bits) {
 }
 
 std::string Validate(const WheelConfig& c) {
-  auto fail = [](const std::string& field, double v, const std::string& rule) {
-    return field + " = " + std::to_string(v) + ". Violated constraint: " + rule;
-  };
   if (!(c.ticks_per_revolution > 0)) {
-    return fail("ticks_per_revolution", c.ticks_per_revolution, "ticks_per_revolution > 0");
+    return base::Violation("ticks_per_revolution", c.ticks_per_revolution,
+                           "ticks_per_revolution > 0");
   }
-  if (!(c.wheel_radius_left > 0)) return fail("wheel_radius_left", c.wheel_radius_left, "> 0");
-  if (!(c.wheel_radius_right > 0)) return fail("wheel_radius_right", c.wheel_radius_right, "> 0");
-  if (!(c.track_width > 0)) return fail("track_width", c.track_width, "track_width > 0");
+  if (!(c.wheel_radius_left > 0))
+    return base::Violation("wheel_radius_left", c.wheel_radius_left, "> 0");
+  if (!(c.wheel_radius_right > 0))
+    return base::Violation("wheel_radius_right", c.wheel_radius_right, "> 0");
+  if (!(c.track_width > 0)) return base::Violation("track_width", c.track_width, "track_width > 0");
   if (c.counter_bits < 2 || c.counter_bits > 64) {
-    return fail("counter_bits", c.counter_bits, "2 <= counter_bits <= 64");
+    return base::Violation("counter_bits", c.counter_bits, "2 <= counter_bits <= 64");
   }
   return "";
 }

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "navgraph/base/violation.hpp"
 #include "stream/line_splitter.hpp"
 
 namespace navgraph::stream {
@@ -447,20 +448,17 @@ class UdpSource : public BufferedSource {
 
 std::string Validate(const LineSourceConfig& c) {
   if (c.max_line_bytes < 16) {
-    return "max_line_bytes = " + std::to_string(c.max_line_bytes) +
-           ". Violated constraint: max_line_bytes >= 16";
+    return base::Violation("max_line_bytes", c.max_line_bytes, "max_line_bytes >= 16");
   }
   if (!(c.reconnect_min_s > 0)) {
-    return "reconnect_min_s = " + std::to_string(c.reconnect_min_s) +
-           ". Violated constraint: reconnect_min_s > 0";
+    return base::Violation("reconnect_min_s", c.reconnect_min_s, "reconnect_min_s > 0");
   }
   if (!(c.connect_timeout_s > 0)) {
-    return "connect_timeout_s = " + std::to_string(c.connect_timeout_s) +
-           ". Violated constraint: connect_timeout_s > 0";
+    return base::Violation("connect_timeout_s", c.connect_timeout_s, "connect_timeout_s > 0");
   }
   if (!(c.reconnect_max_s >= c.reconnect_min_s)) {
-    return "reconnect_max_s = " + std::to_string(c.reconnect_max_s) +
-           ". Violated constraint: reconnect_max_s >= reconnect_min_s";
+    return base::Violation("reconnect_max_s", c.reconnect_max_s,
+                           "reconnect_max_s >= reconnect_min_s");
   }
   return "";
 }

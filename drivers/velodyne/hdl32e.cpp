@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <stdexcept>
+
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::velodyne {
 namespace {
@@ -45,36 +48,26 @@ const AzimuthTable& Azimuths() {
   return table;
 }
 
-std::string Bad(const std::string& field, double value, const std::string& constraint) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", value);
-  return field + " = " + buf + ". Violated constraint: " + constraint + "\n";
-}
-
-std::string Join(std::string s) {
-  if (!s.empty()) s.pop_back();
-  return s;
-}
-
 }  // namespace
 
 std::string Validate(const DecoderConfig& c) {
-  std::string out;
-  if (!(c.min_range >= 0)) out += Bad("min_range", c.min_range, "min_range >= 0");
-  if (!(c.max_range > c.min_range)) out += Bad("max_range", c.max_range, "max_range > min_range");
-  if (!(c.max_range <= 200)) out += Bad("max_range", c.max_range, "max_range <= 200");
-  return Join(out);
+  std::ostringstream out;
+  if (!(c.min_range >= 0)) base::AddViolation(out, "min_range", c.min_range, "min_range >= 0");
+  if (!(c.max_range > c.min_range))
+    base::AddViolation(out, "max_range", c.max_range, "max_range > min_range");
+  if (!(c.max_range <= 200)) base::AddViolation(out, "max_range", c.max_range, "max_range <= 200");
+  return out.str();
 }
 
 std::string Validate(const AssemblerConfig& c) {
-  std::string out;
+  std::ostringstream out;
   if (!(c.cut_azimuth_deg >= 0 && c.cut_azimuth_deg < 360)) {
-    out += Bad("cut_azimuth_deg", c.cut_azimuth_deg, "0 <= cut_azimuth_deg < 360");
+    base::AddViolation(out, "cut_azimuth_deg", c.cut_azimuth_deg, "0 <= cut_azimuth_deg < 360");
   }
   if (!(c.max_gap_s > 0 && c.max_gap_s <= 3600)) {
-    out += Bad("max_gap_s", c.max_gap_s, "0 < max_gap_s <= 3600");
+    base::AddViolation(out, "max_gap_s", c.max_gap_s, "0 < max_gap_s <= 3600");
   }
-  return Join(out);
+  return out.str();
 }
 
 std::string DecoderStats::ToString() const {

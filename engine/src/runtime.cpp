@@ -32,6 +32,7 @@
 #include <thread>
 
 #include "joiner.hpp"
+#include "navgraph/base/atomic_file.hpp"
 
 namespace navgraph::engine {
 
@@ -977,66 +978,65 @@ RunStats Runtime::Impl::CollectStats(double wall_s) {
 
 void Runtime::Impl::WriteTrace(const std::filesystem::path& file) const {
   std::lock_guard lock(trace_mu_);
-  const std::string tmp = file.string() + ".tmp";
-  std::ofstream os(tmp);
-  if (!os) throw std::runtime_error("cannot write trace file " + file.string());
-  auto ts = [&](int64_t ns) { return (ns - start_ns_) * 1e-3; };
-  auto name = [&](int node) { return node >= 0 ? nodes_[node]->spec->name : std::string("?"); };
-  os << "{\"displayTimeUnit\":\"ms\",\"traceEvents\":[\n";
-  os << R"({"ph":"M","pid":1,"tid":0,"name":"process_name","args":{"name":"navgraph"}})";
-  std::set<int> tids;
-  for (const auto& e : trace_) tids.insert(e.tid);
-  for (int tid : tids) {
-    auto it = thread_names_.find(tid);
-    const std::string tname =
-        it != thread_names_.end() ? it->second : "worker " + std::to_string(tid);
-    os << ",\n{\"ph\":\"M\",\"pid\":1,\"tid\":" << tid
-       << R"(,"name":"thread_name","args":{"name":")" << tname << "\"}}";
-  }
-  char buf[512];
-  for (const auto& e : trace_) {
-    const std::string n = name(e.node);
-    switch (e.phase) {
-      case 'X':
-        std::snprintf(
-            buf, sizeof buf,
-            R"(,{"ph":"X","pid":1,"tid":%d,"ts":%.3f,"dur":%.3f,"name":"%s","cat":"node","args":{"seq":%llu,"stamp_ns":%lld,"flow":%llu}})",
-            e.tid, ts(e.ts_ns), e.dur_ns * 1e-3, n.c_str(), static_cast<unsigned long long>(e.seq),
-            static_cast<long long>(e.stamp_ns), static_cast<unsigned long long>(e.id));
-        break;
-      case 'C':
-        std::snprintf(
-            buf, sizeof buf,
-            R"(,{"ph":"C","pid":1,"tid":%d,"ts":%.3f,"name":"queue %s","args":{"depth":%llu}})",
-            e.tid, ts(e.ts_ns), n.c_str(), static_cast<unsigned long long>(e.id));
-        break;
-      case 'D':  // a drop: the node's running drop count
-        std::snprintf(
-            buf, sizeof buf,
-            R"(,{"ph":"C","pid":1,"tid":%d,"ts":%.3f,"name":"drops %s","args":{"drops":%llu}})",
-            e.tid, ts(e.ts_ns), n.c_str(), static_cast<unsigned long long>(e.id));
-        break;
-      default:  // a hop's flow: start in the producer's slice, end in the consumer's
-        std::snprintf(
-            buf, sizeof buf,
-            R"(,{"ph":"%c","pid":1,"tid":%d,"ts":%.3f,"name":"hop","cat":"flow","id":%llu%s})",
-            e.phase, e.tid, ts(e.ts_ns), static_cast<unsigned long long>(e.id),
-            e.phase == 's' ? "" : R"(,"bp":"e")");
+  const auto failure = base::WriteFileAtomically(file, [&](std::ostream& os) {
+    auto ts = [&](int64_t ns) { return (ns - start_ns_) * 1e-3; };
+    auto name = [&](int node) { return node >= 0 ? nodes_[node]->spec->name : std::string("?"); };
+    os << "{\"displayTimeUnit\":\"ms\",\"traceEvents\":[\n";
+    os << R"({"ph":"M","pid":1,"tid":0,"name":"process_name","args":{"name":"navgraph"}})";
+    std::set<int> tids;
+    for (const auto& e : trace_) tids.insert(e.tid);
+    for (int tid : tids) {
+      auto it = thread_names_.find(tid);
+      const std::string tname =
+          it != thread_names_.end() ? it->second : "worker " + std::to_string(tid);
+      os << ",\n{\"ph\":\"M\",\"pid\":1,\"tid\":" << tid
+         << R"(,"name":"thread_name","args":{"name":")" << tname << "\"}}";
     }
-    os << "\n" << buf;
-  }
-  // Final counters: drops per node.
-  const int64_t end = WallNs();
-  for (const auto& n : nodes_) {
-    std::snprintf(
-        buf, sizeof buf,
-        R"(,{"ph":"C","pid":1,"tid":0,"ts":%.3f,"name":"drops %s","args":{"drops":%llu}})", ts(end),
-        n->spec->name.c_str(), static_cast<unsigned long long>(n->drops.load()));
-    os << "\n" << buf;
-  }
-  os << "\n]}\n";
-  os.close();
-  std::filesystem::rename(tmp, file);
+    char buf[512];
+    for (const auto& e : trace_) {
+      const std::string n = name(e.node);
+      switch (e.phase) {
+        case 'X':
+          std::snprintf(
+              buf, sizeof buf,
+              R"(,{"ph":"X","pid":1,"tid":%d,"ts":%.3f,"dur":%.3f,"name":"%s","cat":"node","args":{"seq":%llu,"stamp_ns":%lld,"flow":%llu}})",
+              e.tid, ts(e.ts_ns), e.dur_ns * 1e-3, n.c_str(),
+              static_cast<unsigned long long>(e.seq), static_cast<long long>(e.stamp_ns),
+              static_cast<unsigned long long>(e.id));
+          break;
+        case 'C':
+          std::snprintf(
+              buf, sizeof buf,
+              R"(,{"ph":"C","pid":1,"tid":%d,"ts":%.3f,"name":"queue %s","args":{"depth":%llu}})",
+              e.tid, ts(e.ts_ns), n.c_str(), static_cast<unsigned long long>(e.id));
+          break;
+        case 'D':  // a drop: the node's running drop count
+          std::snprintf(
+              buf, sizeof buf,
+              R"(,{"ph":"C","pid":1,"tid":%d,"ts":%.3f,"name":"drops %s","args":{"drops":%llu}})",
+              e.tid, ts(e.ts_ns), n.c_str(), static_cast<unsigned long long>(e.id));
+          break;
+        default:  // a hop's flow: start in the producer's slice, end in the consumer's
+          std::snprintf(
+              buf, sizeof buf,
+              R"(,{"ph":"%c","pid":1,"tid":%d,"ts":%.3f,"name":"hop","cat":"flow","id":%llu%s})",
+              e.phase, e.tid, ts(e.ts_ns), static_cast<unsigned long long>(e.id),
+              e.phase == 's' ? "" : R"(,"bp":"e")");
+      }
+      os << "\n" << buf;
+    }
+    // Final counters: drops per node.
+    const int64_t end = WallNs();
+    for (const auto& n : nodes_) {
+      std::snprintf(
+          buf, sizeof buf,
+          R"(,{"ph":"C","pid":1,"tid":0,"ts":%.3f,"name":"drops %s","args":{"drops":%llu}})",
+          ts(end), n->spec->name.c_str(), static_cast<unsigned long long>(n->drops.load()));
+      os << "\n" << buf;
+    }
+    os << "\n]}\n";
+  });
+  if (failure) throw std::runtime_error("trace file " + file.string() + ": " + failure->message());
 }
 
 Runtime::Runtime(const GraphSpec& graph, RunOptions options)

@@ -1,12 +1,10 @@
 #include "io/cloud_io.hpp"
 
-#include <fcntl.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/PCLPointField.h>
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstddef>
@@ -18,6 +16,8 @@
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
+
+#include "navgraph/base/atomic_file.hpp"
 
 namespace navgraph::io {
 namespace {
@@ -148,43 +148,21 @@ pcl::PCLPointCloud2 ToPclCloud(std::string_view function, const std::filesystem:
   return cloud;
 }
 
-// Flushes the file at path to stable storage; PCL's writers close without fsync, and a
-// rename of unsynced data can still leave an empty file after a power loss.
-void SyncFile(const std::filesystem::path& path, bool directory) {
-  const int fd = ::open(path.c_str(), (directory ? O_DIRECTORY : 0) | O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return;  // best effort: durability, not correctness, depends on it
-  ::fsync(fd);
-  ::close(fd);
-}
-
 // Runs write(tmp_path) and renames the result over path; on any failure removes the
 // temporary file and throws, leaving path as it was.
 void WriteAtomically(std::string_view function, const std::filesystem::path& path,
                      const std::function<int(const std::string&)>& write) {
   if (path.empty()) throw std::runtime_error(std::string(function) + ": empty path");
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  std::error_code ignored;
-  int status = -1;
-  try {
-    status = write(tmp.string());
-  } catch (const std::exception& e) {
-    std::filesystem::remove(tmp, ignored);
-    Fail(function, path, std::string("write failed: ") + e.what());
-  }
-  if (status < 0) {
-    std::filesystem::remove(tmp, ignored);
-    Fail(function, path, "write failed (PCL status " + std::to_string(status) + ")");
-  }
-  SyncFile(tmp, /*directory=*/false);
-  std::error_code error;
-  std::filesystem::rename(tmp, path, error);
-  if (error) {
-    std::filesystem::remove(tmp, ignored);
-    Fail(function, path, "cannot rename " + tmp.string() + ": " + error.message());
-  }
-  SyncFile(path.has_parent_path() ? path.parent_path() : std::filesystem::path("."),
-           /*directory=*/true);
+  // PCL's writers close without fsync, and a rename of unsynced data can still leave an
+  // empty file after a power loss: sync.
+  const auto failure = base::WriteFileAtomicallyByName(
+      path,
+      [&](const std::filesystem::path& tmp) -> std::string {
+        const int status = write(tmp.string());
+        return status < 0 ? "PCL status " + std::to_string(status) : "";
+      },
+      {.sync = true});
+  if (failure) Fail(function, path, failure->message());
 }
 
 // The header PLYWriter would write for cloud's fields, with zero vertices.

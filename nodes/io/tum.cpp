@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/atomic_file.hpp"
+
 namespace navgraph::io {
 namespace {
 
@@ -166,32 +168,15 @@ std::vector<TrajectoryPoint> ReadTum(const std::filesystem::path& path) {
 
 void WriteTum(const std::filesystem::path& path, std::span<const TrajectoryPoint> poses,
               const std::string& comment) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path.string() + ": cannot create");
+  const auto failure = base::WriteFileAtomically(path, [&](std::ostream& out) {
     if (!comment.empty()) {
       std::istringstream lines(comment);
       for (std::string l; std::getline(lines, l);) out << "# " << l << "\n";
     }
     for (const TrajectoryPoint& p : poses)
       out << FormatTumLine(p.stamp_ns, p.position, p.orientation);
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw std::runtime_error(path.string() + ": write failed");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(tmp, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error(path.string() + ": cannot rename " + tmp.string() + ": " +
-                             error.message());
-  }
+  });
+  if (failure) throw std::runtime_error(path.string() + ": " + failure->message());
 }
 
 }  // namespace navgraph::io

@@ -3,16 +3,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "navgraph/base/angle.hpp"
+
 namespace navgraph::localization {
-namespace {
-
-double Wrap(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
-
-}  // namespace
-
 Pose2D Propagate(const Pose2D& pose, double v_left, double v_right, double track_width, double dt,
                  std::optional<double> yaw_rate) {
   const double v = 0.5 * (v_left + v_right);
@@ -29,7 +22,7 @@ Pose2D Propagate(const Pose2D& pose, double v_left, double v_right, double track
     next.x = pose.x + r * (std::sin(pose.theta + dtheta) - std::sin(pose.theta));
     next.y = pose.y - r * (std::cos(pose.theta + dtheta) - std::cos(pose.theta));
   }
-  next.theta = Wrap(pose.theta + dtheta);
+  next.theta = base::WrapAngle(pose.theta + dtheta);
   return next;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::localization {
 namespace {
 
@@ -35,15 +37,13 @@ Pose2 Arc(const PlanarMotion& m, double dt) {
 std::string Validate(const DeskewConfig& config) {
   std::ostringstream errors;
   if (!(config.track_width > 0.0))
-    errors << "track_width = " << config.track_width << ". Violated constraint: track_width > 0\n";
+    base::AddViolation(errors, "track_width", config.track_width, "track_width > 0");
   for (const auto& [name, v] : {std::pair{"mount_x", config.mount_x},
                                 {"mount_y", config.mount_y},
                                 {"mount_yaw", config.mount_yaw}}) {
-    if (!std::isfinite(v)) errors << name << " = " << v << ". Violated constraint: finite\n";
+    if (!std::isfinite(v)) base::AddViolation(errors, name, v, "finite");
   }
-  std::string s = errors.str();
-  if (!s.empty()) s.pop_back();
-  return s;
+  return errors.str();
 }
 
 PlanarMotion MotionFromWheels(double left_speed, double right_speed, double track_width) {

@@ -14,8 +14,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "common/violation.hpp"
 #include "mapping/icp.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -155,27 +155,29 @@ std::vector<int> Inliers(const std::vector<Correspondence>& c, const Eigen::Isom
 
 std::string Validate(const GlobalRegistrationConfig& c) {
   std::ostringstream out;
-  if (!(c.voxel_size > 0)) AddViolation(out, "voxel_size", c.voxel_size, "voxel_size > 0");
+  if (!(c.voxel_size > 0)) base::AddViolation(out, "voxel_size", c.voxel_size, "voxel_size > 0");
   if (c.normal_neighbors < 3)
-    AddViolation(out, "normal_neighbors", c.normal_neighbors, "normal_neighbors >= 3");
-  if (!(c.normal_radius > 0)) AddViolation(out, "normal_radius", c.normal_radius, "> 0");
-  if (!(c.keypoint_voxel > 0)) AddViolation(out, "keypoint_voxel", c.keypoint_voxel, "> 0");
+    base::AddViolation(out, "normal_neighbors", c.normal_neighbors, "normal_neighbors >= 3");
+  if (!(c.normal_radius > 0)) base::AddViolation(out, "normal_radius", c.normal_radius, "> 0");
+  if (!(c.keypoint_voxel > 0)) base::AddViolation(out, "keypoint_voxel", c.keypoint_voxel, "> 0");
   if (!(c.max_normal_z >= 0 && c.max_normal_z <= 1))
-    AddViolation(out, "max_normal_z", c.max_normal_z, "0 <= max_normal_z <= 1");
+    base::AddViolation(out, "max_normal_z", c.max_normal_z, "0 <= max_normal_z <= 1");
   if (!(c.feature_radius > c.voxel_size))
-    AddViolation(out, "feature_radius", c.feature_radius, "feature_radius > voxel_size");
-  if (!(c.inlier_distance > 0)) AddViolation(out, "inlier_distance", c.inlier_distance, "> 0");
+    base::AddViolation(out, "feature_radius", c.feature_radius, "feature_radius > voxel_size");
+  if (!(c.inlier_distance > 0))
+    base::AddViolation(out, "inlier_distance", c.inlier_distance, "> 0");
   if (!(c.min_pair_distance >= 0))
-    AddViolation(out, "min_pair_distance", c.min_pair_distance, ">= 0");
-  if (c.max_iterations < 1) AddViolation(out, "max_iterations", c.max_iterations, ">= 1");
+    base::AddViolation(out, "min_pair_distance", c.min_pair_distance, ">= 0");
+  if (c.max_iterations < 1) base::AddViolation(out, "max_iterations", c.max_iterations, ">= 1");
   if (c.verify_hypotheses < 1)
-    AddViolation(out, "verify_hypotheses", c.verify_hypotheses, "verify_hypotheses >= 1");
-  if (!(c.verify_distance > 0)) AddViolation(out, "verify_distance", c.verify_distance, "> 0");
-  if (c.min_inliers < 2) AddViolation(out, "min_inliers", c.min_inliers, "min_inliers >= 2");
+    base::AddViolation(out, "verify_hypotheses", c.verify_hypotheses, "verify_hypotheses >= 1");
+  if (!(c.verify_distance > 0))
+    base::AddViolation(out, "verify_distance", c.verify_distance, "> 0");
+  if (c.min_inliers < 2) base::AddViolation(out, "min_inliers", c.min_inliers, "min_inliers >= 2");
   if (!(c.min_overlap >= 0 && c.min_overlap <= 1))
-    AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");
+    base::AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");
   if (!(c.max_ambiguity > 0 && c.max_ambiguity <= 1))
-    AddViolation(out, "max_ambiguity", c.max_ambiguity, "0 < max_ambiguity <= 1");
+    base::AddViolation(out, "max_ambiguity", c.max_ambiguity, "0 < max_ambiguity <= 1");
   return out.str();
 }
 

@@ -13,8 +13,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/violation.hpp"
 #include "mapping/voxel_grid.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -188,40 +188,40 @@ std::string Figures(const char* what, double value) {
 std::string Validate(const CloudConfig& c) {
   std::ostringstream out;
   if (!(c.voxel_size >= 0.0) || !std::isfinite(c.voxel_size))
-    AddViolation(out, "voxel_size", c.voxel_size, "0 <= voxel_size < inf");
+    base::AddViolation(out, "voxel_size", c.voxel_size, "0 <= voxel_size < inf");
   if (c.normal_neighbors < 3)
-    AddViolation(out, "normal_neighbors", c.normal_neighbors, "normal_neighbors >= 3");
+    base::AddViolation(out, "normal_neighbors", c.normal_neighbors, "normal_neighbors >= 3");
   if (!(c.normal_radius > 0.0))
-    AddViolation(out, "normal_radius", c.normal_radius, "normal_radius > 0");
+    base::AddViolation(out, "normal_radius", c.normal_radius, "normal_radius > 0");
   if (!(c.min_planarity >= 0.0 && c.min_planarity < 1.0))
-    AddViolation(out, "min_planarity", c.min_planarity, "0 <= min_planarity < 1");
+    base::AddViolation(out, "min_planarity", c.min_planarity, "0 <= min_planarity < 1");
   return out.str();
 }
 
 std::string Validate(const IcpConfig& c) {
   std::ostringstream out;
   if (!(c.kernel_scale > 0.0) || !std::isfinite(c.kernel_scale))
-    AddViolation(out, "kernel_scale", c.kernel_scale, "0 < kernel_scale < inf");
+    base::AddViolation(out, "kernel_scale", c.kernel_scale, "0 < kernel_scale < inf");
   if (!(c.max_correspondence_distance > 0.0) || !std::isfinite(c.max_correspondence_distance))
-    AddViolation(out, "max_correspondence_distance", c.max_correspondence_distance,
-                 "0 < max_correspondence_distance < inf");
+    base::AddViolation(out, "max_correspondence_distance", c.max_correspondence_distance,
+                       "0 < max_correspondence_distance < inf");
   if (c.max_iterations < 1)
-    AddViolation(out, "max_iterations", c.max_iterations, "max_iterations >= 1");
+    base::AddViolation(out, "max_iterations", c.max_iterations, "max_iterations >= 1");
   if (!(c.translation_tolerance > 0.0))
-    AddViolation(out, "translation_tolerance", c.translation_tolerance,
-                 "translation_tolerance > 0");
+    base::AddViolation(out, "translation_tolerance", c.translation_tolerance,
+                       "translation_tolerance > 0");
   if (!(c.rotation_tolerance > 0.0))
-    AddViolation(out, "rotation_tolerance", c.rotation_tolerance, "rotation_tolerance > 0");
+    base::AddViolation(out, "rotation_tolerance", c.rotation_tolerance, "rotation_tolerance > 0");
   if (c.min_correspondences < 6)
-    AddViolation(out, "min_correspondences", c.min_correspondences,
-                 "min_correspondences >= 6 (six parameters)");
+    base::AddViolation(out, "min_correspondences", c.min_correspondences,
+                       "min_correspondences >= 6 (six parameters)");
   if (!(c.adaptive_scale >= 0.0) || !std::isfinite(c.adaptive_scale))
-    AddViolation(out, "adaptive_scale", c.adaptive_scale, "0 <= adaptive_scale < inf");
+    base::AddViolation(out, "adaptive_scale", c.adaptive_scale, "0 <= adaptive_scale < inf");
   if (!(c.degeneracy_ratio >= 0.0 && c.degeneracy_ratio < 1.0))
-    AddViolation(out, "degeneracy_ratio", c.degeneracy_ratio, "0 <= degeneracy_ratio < 1");
+    base::AddViolation(out, "degeneracy_ratio", c.degeneracy_ratio, "0 <= degeneracy_ratio < 1");
   if (!(c.max_translation_change > 0.0))
-    AddViolation(out, "max_translation_change", c.max_translation_change,
-                 "max_translation_change > 0");
+    base::AddViolation(out, "max_translation_change", c.max_translation_change,
+                       "max_translation_change > 0");
   return out.str();
 }
 

@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "io/cloud_io.hpp"
+#include "navgraph/base/atomic_file.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -98,15 +99,9 @@ void Write(const fs::path& dir, const Eigen::Isometry3d& mount,
     if (name.starts_with("kf_") && entry.path().extension() == ".pcd" && !written.count(name))
       fs::remove(entry.path(), ec);
   }
-  const fs::path path = dir / "index.txt", tmp = dir / "index.txt.tmp";
-  {
-    std::ofstream out(tmp);
-    out << index.str();
-    out.close();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path.string() + ": cannot replace: " + ec.message());
+  const fs::path path = dir / "index.txt";
+  if (const auto failure = base::WriteFileAtomically(path, index.str()))
+    throw std::runtime_error(path.string() + ": " + failure->message());
 }
 
 }  // namespace

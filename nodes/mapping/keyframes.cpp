@@ -5,16 +5,18 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 
 std::string Validate(const KeyframeConfig& c) {
   std::ostringstream out;
-  if (!(c.min_distance > 0)) AddViolation(out, "min_distance", c.min_distance, "min_distance > 0");
-  if (!(c.min_rotation > 0)) AddViolation(out, "min_rotation", c.min_rotation, "min_rotation > 0");
+  if (!(c.min_distance > 0))
+    base::AddViolation(out, "min_distance", c.min_distance, "min_distance > 0");
+  if (!(c.min_rotation > 0))
+    base::AddViolation(out, "min_rotation", c.min_rotation, "min_rotation > 0");
   if (!(c.max_interval >= 0))
-    AddViolation(out, "max_interval", c.max_interval, "max_interval >= 0");
+    base::AddViolation(out, "max_interval", c.max_interval, "max_interval >= 0");
   return out.str();
 }
 
@@ -44,11 +46,12 @@ bool KeyframeSelector::Accept(int64_t stamp_ns, const Eigen::Isometry3d& pose) {
 std::string Validate(const LoopCandidateConfig& c) {
   std::ostringstream out;
   if (!(c.search_radius > 0))
-    AddViolation(out, "search_radius", c.search_radius, "search_radius > 0");
-  if (!(c.min_travel >= 0)) AddViolation(out, "min_travel", c.min_travel, "min_travel >= 0");
+    base::AddViolation(out, "search_radius", c.search_radius, "search_radius > 0");
+  if (!(c.min_travel >= 0)) base::AddViolation(out, "min_travel", c.min_travel, "min_travel >= 0");
   if (c.max_candidates < 1)
-    AddViolation(out, "max_candidates", c.max_candidates, "max_candidates >= 1");
-  if (!(c.min_spacing >= 0)) AddViolation(out, "min_spacing", c.min_spacing, "min_spacing >= 0");
+    base::AddViolation(out, "max_candidates", c.max_candidates, "max_candidates >= 1");
+  if (!(c.min_spacing >= 0))
+    base::AddViolation(out, "min_spacing", c.min_spacing, "min_spacing >= 0");
   return out.str();
 }
 

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
 #include "io/cloud_io.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -18,19 +18,20 @@ bool Finite(const Eigen::Isometry3d& pose) { return pose.matrix().allFinite(); }
 
 std::string Validate(const MapBuilderConfig& c) {
   std::ostringstream out;
-  AppendPrefixed(out, "map.", Validate(c.map));
+  base::AppendPrefixed(out, "map.", Validate(c.map));
   if (!(c.keyframe_voxel >= 0))
-    AddViolation(out, "keyframe_voxel", c.keyframe_voxel, "keyframe_voxel >= 0");
-  if (!(c.min_range >= 0)) AddViolation(out, "min_range", c.min_range, "min_range >= 0");
+    base::AddViolation(out, "keyframe_voxel", c.keyframe_voxel, "keyframe_voxel >= 0");
+  if (!(c.min_range >= 0)) base::AddViolation(out, "min_range", c.min_range, "min_range >= 0");
   if (!(c.max_range > c.min_range))
-    AddViolation(out, "max_range", c.max_range, "max_range > min_range");
+    base::AddViolation(out, "max_range", c.max_range, "max_range > min_range");
   if (!(c.rebuild_translation >= 0))
-    AddViolation(out, "rebuild_translation", c.rebuild_translation, "rebuild_translation >= 0");
+    base::AddViolation(out, "rebuild_translation", c.rebuild_translation,
+                       "rebuild_translation >= 0");
   if (!(c.rebuild_rotation >= 0))
-    AddViolation(out, "rebuild_rotation", c.rebuild_rotation, "rebuild_rotation >= 0");
-  if (!(c.tile_size > 0)) AddViolation(out, "tile_size", c.tile_size, "tile_size > 0");
+    base::AddViolation(out, "rebuild_rotation", c.rebuild_rotation, "rebuild_rotation >= 0");
+  if (!(c.tile_size > 0)) base::AddViolation(out, "tile_size", c.tile_size, "tile_size > 0");
   if (c.resident_keyframes < 1)
-    AddViolation(out, "resident_keyframes", c.resident_keyframes, "resident_keyframes >= 1");
+    base::AddViolation(out, "resident_keyframes", c.resident_keyframes, "resident_keyframes >= 1");
   return out.str();
 }
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -39,19 +39,21 @@ double QuantileOf(std::vector<float> v, double q) {
 std::string Validate(const RenderConfig& c) {
   std::ostringstream out;
   if (!(c.resolution >= 0.f && std::isfinite(c.resolution)))
-    AddViolation(out, "resolution", c.resolution, "0 <= resolution");
+    base::AddViolation(out, "resolution", c.resolution, "0 <= resolution");
   if (c.max_size < 64 || c.max_size > 16384)
-    AddViolation(out, "max_size", c.max_size, "64 <= max_size <= 16384");
+    base::AddViolation(out, "max_size", c.max_size, "64 <= max_size <= 16384");
   if (!(c.margin >= 0.f && std::isfinite(c.margin)))
-    AddViolation(out, "margin", c.margin, "0 <= margin");
+    base::AddViolation(out, "margin", c.margin, "0 <= margin");
   if (!(c.low_quantile >= 0.f && c.low_quantile < c.high_quantile && c.high_quantile <= 1.f))
-    AddViolation(out, "low_quantile", c.low_quantile, "0 <= low_quantile < high_quantile <= 1");
+    base::AddViolation(out, "low_quantile", c.low_quantile,
+                       "0 <= low_quantile < high_quantile <= 1");
   if (c.trajectory_thickness < 1 || c.trajectory_thickness > 20)
-    AddViolation(out, "trajectory_thickness", c.trajectory_thickness,
-                 "1 <= trajectory_thickness <= 20");
-  if (!(c.max_time_gap > 0)) AddViolation(out, "max_time_gap", c.max_time_gap, "max_time_gap > 0");
+    base::AddViolation(out, "trajectory_thickness", c.trajectory_thickness,
+                       "1 <= trajectory_thickness <= 20");
+  if (!(c.max_time_gap > 0))
+    base::AddViolation(out, "max_time_gap", c.max_time_gap, "max_time_gap > 0");
   if (c.flagged_radius < 0 || c.flagged_radius > 20)
-    AddViolation(out, "flagged_radius", c.flagged_radius, "0 <= flagged_radius <= 20");
+    base::AddViolation(out, "flagged_radius", c.flagged_radius, "0 <= flagged_radius <= 20");
   return out.str();
 }
 

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -123,44 +123,46 @@ MapperConfig::MapperConfig() {
 
 std::string Validate(const MapperConfig& c) {
   std::ostringstream out;
-  AppendPrefixed(out, "keyframes.", Validate(c.keyframes));
-  AppendPrefixed(out, "icp_edges.cloud.", Validate(c.icp_edges.cloud));
-  AppendPrefixed(out, "icp_edges.icp.", Validate(c.icp_edges.icp));
-  AppendPrefixed(out, "loops.candidates.", Validate(c.loops.candidates));
-  AppendPrefixed(out, "loops.coarse_cloud.", Validate(c.loops.coarse_cloud));
-  AppendPrefixed(out, "loops.coarse_icp.", Validate(c.loops.coarse_icp));
-  AppendPrefixed(out, "loops.fine_icp.", Validate(c.loops.fine_icp));
-  AppendPrefixed(out, "optimizer.", c.optimizer.Validate());
-  AppendPrefixed(out, "map.", Validate(c.map));
+  base::AppendPrefixed(out, "keyframes.", Validate(c.keyframes));
+  base::AppendPrefixed(out, "icp_edges.cloud.", Validate(c.icp_edges.cloud));
+  base::AppendPrefixed(out, "icp_edges.icp.", Validate(c.icp_edges.icp));
+  base::AppendPrefixed(out, "loops.candidates.", Validate(c.loops.candidates));
+  base::AppendPrefixed(out, "loops.coarse_cloud.", Validate(c.loops.coarse_cloud));
+  base::AppendPrefixed(out, "loops.coarse_icp.", Validate(c.loops.coarse_icp));
+  base::AppendPrefixed(out, "loops.fine_icp.", Validate(c.loops.fine_icp));
+  base::AppendPrefixed(out, "optimizer.", c.optimizer.Validate());
+  base::AppendPrefixed(out, "map.", Validate(c.map));
   const auto& o = c.odometry;
-  if (!(o.translation > 0)) AddViolation(out, "odometry.translation", o.translation, "> 0");
-  if (!(o.rotation > 0)) AddViolation(out, "odometry.rotation", o.rotation, "> 0");
+  if (!(o.translation > 0)) base::AddViolation(out, "odometry.translation", o.translation, "> 0");
+  if (!(o.rotation > 0)) base::AddViolation(out, "odometry.rotation", o.rotation, "> 0");
   if (!(o.translation_per_metre >= 0))
-    AddViolation(out, "odometry.translation_per_metre", o.translation_per_metre, ">= 0");
+    base::AddViolation(out, "odometry.translation_per_metre", o.translation_per_metre, ">= 0");
   if (!(o.rotation_per_metre >= 0))
-    AddViolation(out, "odometry.rotation_per_metre", o.rotation_per_metre, ">= 0");
+    base::AddViolation(out, "odometry.rotation_per_metre", o.rotation_per_metre, ">= 0");
   const auto& e = c.icp_edges;
   if (!(e.min_fitness >= 0 && e.min_fitness <= 1))
-    AddViolation(out, "icp_edges.min_fitness", e.min_fitness, "0 <= min_fitness <= 1");
-  if (!(e.max_rmse > 0)) AddViolation(out, "icp_edges.max_rmse", e.max_rmse, "max_rmse > 0");
+    base::AddViolation(out, "icp_edges.min_fitness", e.min_fitness, "0 <= min_fitness <= 1");
+  if (!(e.max_rmse > 0)) base::AddViolation(out, "icp_edges.max_rmse", e.max_rmse, "max_rmse > 0");
   if (e.submap_keyframes < 1)
-    AddViolation(out, "icp_edges.submap_keyframes", e.submap_keyframes, "submap_keyframes >= 1");
+    base::AddViolation(out, "icp_edges.submap_keyframes", e.submap_keyframes,
+                       "submap_keyframes >= 1");
   if (!(e.effective_correspondences > 0))
-    AddViolation(out, "icp_edges.effective_correspondences", e.effective_correspondences, "> 0");
+    base::AddViolation(out, "icp_edges.effective_correspondences", e.effective_correspondences,
+                       "> 0");
   const auto& l = c.loops;
   if (l.submap_neighbours < 0)
-    AddViolation(out, "loops.submap_neighbours", l.submap_neighbours, ">= 0");
+    base::AddViolation(out, "loops.submap_neighbours", l.submap_neighbours, ">= 0");
   if (!(l.min_fitness >= 0 && l.min_fitness <= 1))
-    AddViolation(out, "loops.min_fitness", l.min_fitness, "0 <= min_fitness <= 1");
-  if (!(l.max_rmse > 0)) AddViolation(out, "loops.max_rmse", l.max_rmse, "max_rmse > 0");
+    base::AddViolation(out, "loops.min_fitness", l.min_fitness, "0 <= min_fitness <= 1");
+  if (!(l.max_rmse > 0)) base::AddViolation(out, "loops.max_rmse", l.max_rmse, "max_rmse > 0");
   if (!(l.max_correction > 0))
-    AddViolation(out, "loops.max_correction", l.max_correction, "max_correction > 0");
+    base::AddViolation(out, "loops.max_correction", l.max_correction, "max_correction > 0");
   if (!(l.max_correction_per_metre >= 0))
-    AddViolation(out, "loops.max_correction_per_metre", l.max_correction_per_metre, ">= 0");
+    base::AddViolation(out, "loops.max_correction_per_metre", l.max_correction_per_metre, ">= 0");
   if (!(l.kernel_delta > 0))
-    AddViolation(out, "loops.kernel_delta", l.kernel_delta, "kernel_delta > 0");
+    base::AddViolation(out, "loops.kernel_delta", l.kernel_delta, "kernel_delta > 0");
   if (l.cooldown_keyframes < 0)
-    AddViolation(out, "loops.cooldown_keyframes", l.cooldown_keyframes, ">= 0");
+    base::AddViolation(out, "loops.cooldown_keyframes", l.cooldown_keyframes, ">= 0");
   return out.str();
 }
 

@@ -13,6 +13,7 @@
 #include "mapping/mapper.hpp"
 #include "mapping/pose_graph_io.hpp"
 #include "mapping/register.hpp"
+#include "navgraph/base/atomic_file.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/msgs/eigen.hpp"
 
@@ -232,7 +233,8 @@ class MapperNode : public engine::Node {
                 {"voxels_erased", mapper_.map_builder().map().voxels_erased()},
                 {"rebuilds", mapper_.map_builder().rebuilds()},
                 {"memory_bytes", mapper_.map_builder().memory_bytes()}};
-    std::ofstream(dir / "mapping.json") << j.dump(2) << '\n';
+    if (const auto failure = base::WriteFileAtomically(dir / "mapping.json", j.dump(2) + '\n'))
+      throw std::runtime_error((dir / "mapping.json").string() + ": " + failure->message());
   }
 
  private:

@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "common/violation.hpp"
 #include "mapping/mapper.hpp"
 #include "mapping/pose_graph_io.hpp"
 #include "mapping/voxel_grid.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -106,29 +106,30 @@ MergeConfig::MergeConfig() {
 
 std::string Validate(const MergeConfig& c) {
   std::ostringstream out;
-  AppendPrefixed(out, "global.", Validate(c.global));
-  AppendPrefixed(out, "coarse_cloud.", Validate(c.coarse_cloud));
-  AppendPrefixed(out, "coarse_icp.", Validate(c.coarse_icp));
-  AppendPrefixed(out, "fine_cloud.", Validate(c.fine_cloud));
-  AppendPrefixed(out, "fine_icp.", Validate(c.fine_icp));
-  AppendPrefixed(out, "link_cloud.", Validate(c.link_cloud));
-  AppendPrefixed(out, "link_icp.", Validate(c.link_icp));
-  AppendPrefixed(out, "optimizer.", c.optimizer.Validate());
-  if (!(c.map_voxel > 0)) AddViolation(out, "map_voxel", c.map_voxel, "map_voxel > 0");
+  base::AppendPrefixed(out, "global.", Validate(c.global));
+  base::AppendPrefixed(out, "coarse_cloud.", Validate(c.coarse_cloud));
+  base::AppendPrefixed(out, "coarse_icp.", Validate(c.coarse_icp));
+  base::AppendPrefixed(out, "fine_cloud.", Validate(c.fine_cloud));
+  base::AppendPrefixed(out, "fine_icp.", Validate(c.fine_icp));
+  base::AppendPrefixed(out, "link_cloud.", Validate(c.link_cloud));
+  base::AppendPrefixed(out, "link_icp.", Validate(c.link_icp));
+  base::AppendPrefixed(out, "optimizer.", c.optimizer.Validate());
+  if (!(c.map_voxel > 0)) base::AddViolation(out, "map_voxel", c.map_voxel, "map_voxel > 0");
   if (!(c.min_overlap >= 0 && c.min_overlap <= 1))
-    AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");
-  if (c.link_every < 1) AddViolation(out, "link_every", c.link_every, "link_every >= 1");
-  if (!(c.link_radius > 0)) AddViolation(out, "link_radius", c.link_radius, "link_radius > 0");
+    base::AddViolation(out, "min_overlap", c.min_overlap, "0 <= min_overlap <= 1");
+  if (c.link_every < 1) base::AddViolation(out, "link_every", c.link_every, "link_every >= 1");
+  if (!(c.link_radius > 0))
+    base::AddViolation(out, "link_radius", c.link_radius, "link_radius > 0");
   if (c.submap_neighbours < 0)
-    AddViolation(out, "submap_neighbours", c.submap_neighbours, "submap_neighbours >= 0");
+    base::AddViolation(out, "submap_neighbours", c.submap_neighbours, "submap_neighbours >= 0");
   if (!(c.link_min_fitness >= 0 && c.link_min_fitness <= 1))
-    AddViolation(out, "link_min_fitness", c.link_min_fitness, "0 <= link_min_fitness <= 1");
-  if (!(c.link_max_rmse > 0)) AddViolation(out, "link_max_rmse", c.link_max_rmse, "> 0");
+    base::AddViolation(out, "link_min_fitness", c.link_min_fitness, "0 <= link_min_fitness <= 1");
+  if (!(c.link_max_rmse > 0)) base::AddViolation(out, "link_max_rmse", c.link_max_rmse, "> 0");
   if (!(c.link_max_correction > 0))
-    AddViolation(out, "link_max_correction", c.link_max_correction, "> 0");
+    base::AddViolation(out, "link_max_correction", c.link_max_correction, "> 0");
   if (!(c.effective_correspondences > 0))
-    AddViolation(out, "effective_correspondences", c.effective_correspondences, "> 0");
-  if (!(c.kernel_delta > 0)) AddViolation(out, "kernel_delta", c.kernel_delta, "> 0");
+    base::AddViolation(out, "effective_correspondences", c.effective_correspondences, "> 0");
+  if (!(c.kernel_delta > 0)) base::AddViolation(out, "kernel_delta", c.kernel_delta, "> 0");
   return out.str();
 }
 

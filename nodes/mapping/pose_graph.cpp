@@ -10,9 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
 #include "mapping/pose_graph_math.hpp"
 #include "mapping/pose_graph_solver.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -55,21 +55,24 @@ double Rho(const RobustKernel& k, double s, double* weight) {
 
 std::string OptimizerOptions::Validate() const {
   std::ostringstream out;
-  if (max_iterations < 0) AddViolation(out, "max_iterations", max_iterations, ">= 0");
+  if (max_iterations < 0) base::AddViolation(out, "max_iterations", max_iterations, ">= 0");
   if (!(relative_chi2_tolerance >= 0.0) || !std::isfinite(relative_chi2_tolerance))
-    AddViolation(out, "relative_chi2_tolerance", relative_chi2_tolerance, ">= 0 and finite");
+    base::AddViolation(out, "relative_chi2_tolerance", relative_chi2_tolerance, ">= 0 and finite");
   if (!(step_tolerance >= 0.0) || !std::isfinite(step_tolerance))
-    AddViolation(out, "step_tolerance", step_tolerance, ">= 0 and finite");
+    base::AddViolation(out, "step_tolerance", step_tolerance, ">= 0 and finite");
   if (!(absolute_chi2_tolerance >= 0.0) || !std::isfinite(absolute_chi2_tolerance))
-    AddViolation(out, "absolute_chi2_tolerance", absolute_chi2_tolerance, ">= 0 and finite");
+    base::AddViolation(out, "absolute_chi2_tolerance", absolute_chi2_tolerance, ">= 0 and finite");
   if (!(initial_lambda_factor > 0.0) || !std::isfinite(initial_lambda_factor))
-    AddViolation(out, "initial_lambda_factor", initial_lambda_factor, "> 0 and finite");
+    base::AddViolation(out, "initial_lambda_factor", initial_lambda_factor, "> 0 and finite");
   if (!(max_lambda_factor > initial_lambda_factor) || !std::isfinite(max_lambda_factor))
-    AddViolation(out, "max_lambda_factor", max_lambda_factor, "> initial_lambda_factor and finite");
-  if (max_step_halvings < 0) AddViolation(out, "max_step_halvings", max_step_halvings, ">= 0");
-  if (max_step_doublings < 0) AddViolation(out, "max_step_doublings", max_step_doublings, ">= 0");
+    base::AddViolation(out, "max_lambda_factor", max_lambda_factor,
+                       "> initial_lambda_factor and finite");
+  if (max_step_halvings < 0)
+    base::AddViolation(out, "max_step_halvings", max_step_halvings, ">= 0");
+  if (max_step_doublings < 0)
+    base::AddViolation(out, "max_step_doublings", max_step_doublings, ">= 0");
   if (anderson_memory < 0 || anderson_memory > 20)
-    AddViolation(out, "anderson_memory", anderson_memory, ">= 0 and <= 20");
+    base::AddViolation(out, "anderson_memory", anderson_memory, ">= 0 and <= 20");
   return out.str();
 }
 

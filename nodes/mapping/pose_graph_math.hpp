@@ -15,22 +15,16 @@
 #include <numbers>
 
 #include "mapping/pose_graph.hpp"
+#include "navgraph/base/angle.hpp"
 
 namespace navgraph::mapping {
-
-// An angle in (−π, π].
-inline double NormalizeAngle(double a) {
-  double r = std::remainder(a, 2.0 * std::numbers::pi);  // [−π, π]
-  if (r <= -std::numbers::pi) r += 2.0 * std::numbers::pi;
-  return r;
-}
 
 // ---- SE(2) ------------------------------------------------------------------------
 
 inline Se2::State MakeSe2(double x, double y, double theta) {
   Se2::State s;
   s.t = {x, y};
-  s.theta = NormalizeAngle(theta);
+  s.theta = base::WrapAngle(theta);
   s.c = std::cos(s.theta);
   s.s = std::sin(s.theta);
   return s;
@@ -65,7 +59,7 @@ inline Eigen::Vector3d EdgeError(const Se2::State& z_inv, const Se2::State& a,
                                  const Se2::State& b) {
   const Eigen::Vector2d tp = RotateT(a, b.t - a.t);
   const Eigen::Vector2d te = Rotate(z_inv, tp) + z_inv.t;
-  return {te.x(), te.y(), NormalizeAngle(z_inv.theta + b.theta - a.theta)};
+  return {te.x(), te.y(), base::WrapAngle(z_inv.theta + b.theta - a.theta)};
 }
 
 // The error and its Jacobians with respect to Δa and Δb.
@@ -75,7 +69,7 @@ inline void Linearize(const Se2::State& z_inv, const Se2::State& a, const Se2::S
                       Eigen::Vector3d* e, Eigen::Matrix3d* ja, Eigen::Matrix3d* jb) {
   const Eigen::Vector2d tp = RotateT(a, b.t - a.t);
   const Eigen::Vector2d te = Rotate(z_inv, tp) + z_inv.t;
-  *e = {te.x(), te.y(), NormalizeAngle(z_inv.theta + b.theta - a.theta)};
+  *e = {te.x(), te.y(), base::WrapAngle(z_inv.theta + b.theta - a.theta)};
   const double ca = z_inv.c, sa = z_inv.s;
   // R_E = R_A·R_P, R_P = Ra⁻¹·Rb.
   const double cp = a.c * b.c + a.s * b.s, sp = a.c * b.s - a.s * b.c;

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -35,20 +35,23 @@ bool Finite(const msgs::Point& p) {
 
 std::string Validate(const VoxelMapConfig& c) {
   std::ostringstream out;
-  if (!(c.voxel_size >= 1e-3)) AddViolation(out, "voxel_size", c.voxel_size, "voxel_size >= 0.001");
+  if (!(c.voxel_size >= 1e-3))
+    base::AddViolation(out, "voxel_size", c.voxel_size, "voxel_size >= 0.001");
   if (c.carve_min_rays < 1)
-    AddViolation(out, "carve_min_rays", c.carve_min_rays, "carve_min_rays >= 1");
+    base::AddViolation(out, "carve_min_rays", c.carve_min_rays, "carve_min_rays >= 1");
   if (!(c.carve_margin >= 0))
-    AddViolation(out, "carve_margin", c.carve_margin, "carve_margin >= 0");
+    base::AddViolation(out, "carve_margin", c.carve_margin, "carve_margin >= 0");
   if (!(c.carve_clearance >= 0))
-    AddViolation(out, "carve_clearance", c.carve_clearance, "carve_clearance >= 0");
+    base::AddViolation(out, "carve_clearance", c.carve_clearance, "carve_clearance >= 0");
   if (!(c.ground_below_sensor > 0))
-    AddViolation(out, "ground_below_sensor", c.ground_below_sensor, "ground_below_sensor > 0");
-  if (!(c.ground_band >= 0)) AddViolation(out, "ground_band", c.ground_band, "ground_band >= 0");
+    base::AddViolation(out, "ground_below_sensor", c.ground_below_sensor,
+                       "ground_below_sensor > 0");
+  if (!(c.ground_band >= 0))
+    base::AddViolation(out, "ground_band", c.ground_band, "ground_band >= 0");
   if (!(c.carve_max_range > 0))
-    AddViolation(out, "carve_max_range", c.carve_max_range, "carve_max_range > 0");
+    base::AddViolation(out, "carve_max_range", c.carve_max_range, "carve_max_range > 0");
   if (!(c.carve_ray_spacing >= 0))
-    AddViolation(out, "carve_ray_spacing", c.carve_ray_spacing, "carve_ray_spacing >= 0");
+    base::AddViolation(out, "carve_ray_spacing", c.carve_ray_spacing, "carve_ray_spacing >= 0");
   return out.str();
 }
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -27,7 +27,7 @@ constexpr std::size_t kWallSample = 2048;
 void RequirePositive(std::ostringstream& out, const char* field, float value) {
   // The negated comparison also rejects NaN.
   if (!(value > 0.f) || std::isinf(value)) {
-    AddViolation(out, field, value, (std::string(field) + " > 0 and finite").c_str());
+    base::AddViolation(out, field, value, (std::string(field) + " > 0 and finite").c_str());
   }
 }
 
@@ -40,42 +40,44 @@ std::string Validate(const ClusterSplitConfig& config) {
   if (config.person_min_height > config.person_max_height) {
     std::ostringstream both;
     both << config.person_min_height << ", person_max_height = " << config.person_max_height;
-    AddViolation(out, "person_min_height", both.str(), "person_min_height <= person_max_height");
+    base::AddViolation(out, "person_min_height", both.str(),
+                       "person_min_height <= person_max_height");
   }
   if (!(config.person_min_span >= 0.f) || config.person_min_span > config.person_max_height) {
-    AddViolation(out, "person_min_span", config.person_min_span,
-                 "0 <= person_min_span <= person_max_height");
+    base::AddViolation(out, "person_min_span", config.person_min_span,
+                       "0 <= person_min_span <= person_max_height");
   }
   RequirePositive(out, "person_max_length", config.person_max_length);
   if (!(config.person_min_length >= 0.f) || config.person_min_length > config.person_max_length) {
-    AddViolation(out, "person_min_length", config.person_min_length,
-                 "0 <= person_min_length <= person_max_length");
+    base::AddViolation(out, "person_min_length", config.person_min_length,
+                       "0 <= person_min_length <= person_max_length");
   }
   RequirePositive(out, "person_max_width", config.person_max_width);
   if (!(config.slice_margin >= 0.f) || std::isinf(config.slice_margin)) {
-    AddViolation(out, "slice_margin", config.slice_margin, "slice_margin >= 0 and finite");
+    base::AddViolation(out, "slice_margin", config.slice_margin, "slice_margin >= 0 and finite");
   }
   RequirePositive(out, "bin_width", config.bin_width);
   RequirePositive(out, "min_gap", config.min_gap);
   if (!(config.min_gap_angle >= 0.f) || std::isinf(config.min_gap_angle)) {
-    AddViolation(out, "min_gap_angle", config.min_gap_angle, "min_gap_angle >= 0 and finite");
+    base::AddViolation(out, "min_gap_angle", config.min_gap_angle, "min_gap_angle >= 0 and finite");
   }
   if (!(config.max_vertical_gap >= 0.f) || std::isinf(config.max_vertical_gap)) {
-    AddViolation(out, "max_vertical_gap", config.max_vertical_gap,
-                 "max_vertical_gap >= 0 and finite");
+    base::AddViolation(out, "max_vertical_gap", config.max_vertical_gap,
+                       "max_vertical_gap >= 0 and finite");
   }
   if (config.min_part_points < 1) {
-    AddViolation(out, "min_part_points", config.min_part_points, "min_part_points >= 1");
+    base::AddViolation(out, "min_part_points", config.min_part_points, "min_part_points >= 1");
   }
   RequirePositive(out, "min_wall_length", config.min_wall_length);
   RequirePositive(out, "wall_band", config.wall_band);
   if (!(config.min_wall_fraction >= 0.f && config.min_wall_fraction <= 1.f)) {
-    AddViolation(out, "min_wall_fraction", config.min_wall_fraction, "0 <= min_wall_fraction <= 1");
+    base::AddViolation(out, "min_wall_fraction", config.min_wall_fraction,
+                       "0 <= min_wall_fraction <= 1");
   }
   if (!(config.min_protrusion_offset >= config.wall_band) ||
       std::isinf(config.min_protrusion_offset)) {
-    AddViolation(out, "min_protrusion_offset", config.min_protrusion_offset,
-                 "wall_band <= min_protrusion_offset, finite");
+    base::AddViolation(out, "min_protrusion_offset", config.min_protrusion_offset,
+                       "wall_band <= min_protrusion_offset, finite");
   }
   return out.str();
 }

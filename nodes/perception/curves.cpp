@@ -15,6 +15,8 @@
 #include <tuple>
 #include <utility>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::perception {
 namespace {
 
@@ -283,10 +285,11 @@ void PlotCurvesPng(const std::string& path, std::span<const CurveSeries> series,
                    const PlotOptions& options) {
   if (series.empty()) throw std::invalid_argument("PlotCurvesPng: no series to plot");
   if (options.width < 400 || options.height < 300) {
-    std::ostringstream out;
-    out << "PlotCurvesPng: width = " << options.width << ", height = " << options.height
-        << ". Violated constraint: width >= 400 and height >= 300";
-    throw std::invalid_argument(out.str());
+    throw std::invalid_argument("PlotCurvesPng: " +
+                                base::Violation("width",
+                                                std::to_string(options.width) +
+                                                    ", height = " + std::to_string(options.height),
+                                                "width >= 400 and height >= 300"));
   }
   cv::Mat image(options.height, options.width, CV_8UC3, cv::Scalar::all(255));
   const int top = options.title.empty() ? 40 : 70;

@@ -8,7 +8,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -75,14 +75,15 @@ std::string Validate(const ClusteringConfig& config) {
   std::ostringstream out;
   // The negated comparison also rejects NaN.
   if (!(config.tolerance > 0.f)) {
-    AddViolation(out, "tolerance", config.tolerance, "tolerance > 0");
+    base::AddViolation(out, "tolerance", config.tolerance, "tolerance > 0");
   } else if (!(config.tolerance <= kMaxClusteringTolerance)) {
-    AddViolation(out, "tolerance", config.tolerance, "tolerance <= 1e6 (kMaxClusteringTolerance)");
+    base::AddViolation(out, "tolerance", config.tolerance,
+                       "tolerance <= 1e6 (kMaxClusteringTolerance)");
   }
   if (config.min_points > config.max_points) {
     std::ostringstream both;
     both << config.min_points << ", max_points = " << config.max_points;
-    AddViolation(out, "min_points", both.str(), "min_points <= max_points");
+    base::AddViolation(out, "min_points", both.str(), "min_points <= max_points");
   }
   return out.str();
 }

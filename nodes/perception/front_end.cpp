@@ -3,7 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 
@@ -18,12 +18,12 @@ FrontEndConfig::FrontEndConfig() {
 
 std::string Validate(const FrontEndConfig& c) {
   std::ostringstream out;
-  AppendPrefixed(out, "ground.", Validate(c.ground));
-  AppendPrefixed(out, "clustering.", Validate(c.clustering));
-  AppendPrefixed(out, "stacked.", Validate(c.stacked));
-  AppendPrefixed(out, "splitter.", Validate(c.splitter));
-  AppendPrefixed(out, "candidates.", Validate(c.candidates));
-  AppendPrefixed(out, "features.", Validate(c.features));
+  base::AppendPrefixed(out, "ground.", Validate(c.ground));
+  base::AppendPrefixed(out, "clustering.", Validate(c.clustering));
+  base::AppendPrefixed(out, "stacked.", Validate(c.stacked));
+  base::AppendPrefixed(out, "splitter.", Validate(c.splitter));
+  base::AppendPrefixed(out, "candidates.", Validate(c.candidates));
+  base::AppendPrefixed(out, "features.", Validate(c.features));
   return out.str();
 }
 

@@ -1,7 +1,5 @@
 #include "perception/grid_io.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -18,6 +16,9 @@
 #include <system_error>
 #include <utility>
 #include <vector>
+
+#include "navgraph/base/atomic_file.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -55,39 +56,11 @@ std::string YamlScalar(const std::string& text) {
   return quoted + '"';
 }
 
-// Flushes a file (or a folder's entry list) to stable storage, best effort.
-void SyncFile(const fs::path& path, bool directory) {
-  const int fd = ::open(path.c_str(), (directory ? O_DIRECTORY : 0) | O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 // Writes bytes to "<path>.tmp" and renames it over path; on failure removes the temporary
 // file and throws, leaving path as it was.
 void WriteAtomically(const fs::path& path, std::string_view bytes) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  std::error_code ignored;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) {
-      fs::remove(tmp, ignored);
-      throw std::runtime_error("WriteMapServer: " + path.string() + ": cannot write " +
-                               tmp.string());
-    }
-  }
-  SyncFile(tmp, /*directory=*/false);
-  std::error_code error;
-  fs::rename(tmp, path, error);
-  if (error) {
-    fs::remove(tmp, ignored);
-    throw std::runtime_error("WriteMapServer: " + path.string() + ": cannot rename " +
-                             tmp.string() + ": " + error.message());
-  }
-  SyncFile(path.has_parent_path() ? path.parent_path() : fs::path("."), /*directory=*/true);
+  if (const auto failure = base::WriteFileAtomically(path, bytes, {.sync = true}))
+    throw std::runtime_error("WriteMapServer: " + path.string() + ": " + failure->message());
 }
 
 void CheckWritable(const msgs::Grid2D& grid, const MapServerWriteOptions& options) {
@@ -95,35 +68,37 @@ void CheckWritable(const msgs::Grid2D& grid, const MapServerWriteOptions& option
     throw std::invalid_argument("WriteMapServer: " + what);
   };
   if (grid.width == 0 || grid.height == 0) {
-    fail("grid.width = " + std::to_string(grid.width) + ", grid.height = " +
-         std::to_string(grid.height) + ". Violated constraint: width > 0 and height > 0");
+    fail(base::Violation(
+        "grid.width", std::to_string(grid.width) + ", grid.height = " + std::to_string(grid.height),
+        "width > 0 and height > 0"));
   }
   const uint64_t n = uint64_t{grid.width} * grid.height;
   if (n > kMaxPixels) fail("grid has " + std::to_string(n) + " cells, more than 2^28");
   if (grid.cells.size() != n) {
-    fail("grid.cells.size() = " + std::to_string(grid.cells.size()) +
-         ". Violated constraint: cells.size() == width * height = " + std::to_string(n));
+    fail(base::Violation("grid.cells.size()", grid.cells.size(),
+                         "cells.size() == width * height = " + std::to_string(n)));
   }
   if (!(grid.resolution > 0.f && std::isfinite(grid.resolution))) {
-    fail("grid.resolution = " + Shortest(grid.resolution) +
-         ". Violated constraint: 0 < resolution < inf");
+    fail(base::Violation("grid.resolution", Shortest(grid.resolution), "0 < resolution < inf"));
   }
   if (!std::isfinite(grid.origin[0]) || !std::isfinite(grid.origin[1])) {
-    fail("grid.origin = [" + Shortest(grid.origin[0]) + ", " + Shortest(grid.origin[1]) +
-         "]. Violated constraint: origin is finite");
+    fail(base::Violation("grid.origin",
+                         "[" + Shortest(grid.origin[0]) + ", " + Shortest(grid.origin[1]) + "]",
+                         "origin is finite"));
   }
   for (std::size_t i = 0; i < n; ++i) {
     const float p = grid.cells[i];
     if (!(p == -1.f || (p >= 0.f && p <= 1.f))) {
-      fail("grid.cells[" + std::to_string(i) + "] = " + Shortest(p) +
-           ". Violated constraint: cell in [0, 1] or -1 (unknown)");
+      fail(base::Violation("grid.cells[" + std::to_string(i) + "]", Shortest(p),
+                           "cell in [0, 1] or -1 (unknown)"));
     }
   }
   if (!(options.free_thresh >= 0.0 && options.free_thresh <= options.occupied_thresh &&
         options.occupied_thresh <= 1.0)) {
-    fail("free_thresh = " + Shortest(options.free_thresh) +
-         ", occupied_thresh = " + Shortest(options.occupied_thresh) +
-         ". Violated constraint: 0 <= free_thresh <= occupied_thresh <= 1");
+    fail(base::Violation(
+        "free_thresh",
+        Shortest(options.free_thresh) + ", occupied_thresh = " + Shortest(options.occupied_thresh),
+        "0 <= free_thresh <= occupied_thresh <= 1"));
   }
 }
 

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -28,35 +28,36 @@ std::string Validate(const GroundRemovalConfig& config) {
   std::ostringstream out;
   // The negated comparisons also reject NaN.
   if (!(config.cell_size > 0.f)) {
-    AddViolation(out, "cell_size", config.cell_size, "cell_size > 0");
+    base::AddViolation(out, "cell_size", config.cell_size, "cell_size > 0");
   } else if (std::isinf(config.cell_size)) {
-    AddViolation(out, "cell_size", config.cell_size, "cell_size is finite");
+    base::AddViolation(out, "cell_size", config.cell_size, "cell_size is finite");
   }
   if (!(config.max_height_diff > 0.f)) {
-    AddViolation(out, "max_height_diff", config.max_height_diff, "max_height_diff > 0");
+    base::AddViolation(out, "max_height_diff", config.max_height_diff, "max_height_diff > 0");
   }
   if (!(config.max_range > 0.f)) {
-    AddViolation(out, "max_range", config.max_range, "max_range > 0");
+    base::AddViolation(out, "max_range", config.max_range, "max_range > 0");
   } else if (std::isinf(config.max_range)) {
-    AddViolation(out, "max_range", config.max_range, "max_range is finite");
+    base::AddViolation(out, "max_range", config.max_range, "max_range is finite");
   }
   if (std::isnan(config.ground_z_max)) {
-    AddViolation(out, "ground_z_max", config.ground_z_max, "ground_z_max is not NaN");
+    base::AddViolation(out, "ground_z_max", config.ground_z_max, "ground_z_max is not NaN");
   }
   if (!(config.point_tolerance >= 0.f) || std::isinf(config.point_tolerance)) {
-    AddViolation(out, "point_tolerance", config.point_tolerance, "0 <= point_tolerance < inf");
+    base::AddViolation(out, "point_tolerance", config.point_tolerance,
+                       "0 <= point_tolerance < inf");
   }
   if (!(config.min_points_per_cell >= 1)) {
-    AddViolation(out, "min_points_per_cell", config.min_points_per_cell,
-                 "min_points_per_cell >= 1");
+    base::AddViolation(out, "min_points_per_cell", config.min_points_per_cell,
+                       "min_points_per_cell >= 1");
   }
   if (out.tellp() == 0) {
     const double cells_per_side = std::ceil(2.0 * config.max_range / config.cell_size);
     if (cells_per_side > kMaxGridCellsPerSide) {
       std::ostringstream both;
       both << config.max_range << ", cell_size = " << config.cell_size;
-      AddViolation(out, "max_range", both.str(),
-                   "2 * max_range / cell_size <= 4096 (kMaxGridCellsPerSide)");
+      base::AddViolation(out, "max_range", both.str(),
+                         "2 * max_range / cell_size <= 4096 (kMaxGridCellsPerSide)");
     }
   }
   return out.str();

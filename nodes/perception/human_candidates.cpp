@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::perception {
 
 ClusterShape DescribeCluster(std::span<const msgs::Point> points,
@@ -61,18 +63,18 @@ ClusterShape DescribeCluster(std::span<const msgs::Point> points,
 
 std::string Validate(const CandidateConfig& c) {
   std::ostringstream out;
-  auto bad = [&](const char* what, double v, const char* constraint) {
-    if (out.tellp() > 0) out << '\n';
-    out << what << " = " << v << ". Violated constraint: " << constraint;
-  };
-  if (!(c.min_height >= 0.f)) bad("min_height", c.min_height, "min_height >= 0");
-  if (!(c.max_height > c.min_height)) bad("max_height", c.max_height, "max_height > min_height");
-  if (!(c.max_length > 0.f)) bad("max_length", c.max_length, "max_length > 0");
-  if (!(c.max_width > 0.f)) bad("max_width", c.max_width, "max_width > 0");
-  if (!(c.max_range > 0.f)) bad("max_range", c.max_range, "max_range > 0");
-  if (!std::isfinite(c.ground_z)) bad("ground_z", c.ground_z, "ground_z is finite");
+  if (!(c.min_height >= 0.f))
+    base::AddViolation(out, "min_height", c.min_height, "min_height >= 0");
+  if (!(c.max_height > c.min_height))
+    base::AddViolation(out, "max_height", c.max_height, "max_height > min_height");
+  if (!(c.max_length > 0.f)) base::AddViolation(out, "max_length", c.max_length, "max_length > 0");
+  if (!(c.max_width > 0.f)) base::AddViolation(out, "max_width", c.max_width, "max_width > 0");
+  if (!(c.max_range > 0.f)) base::AddViolation(out, "max_range", c.max_range, "max_range > 0");
+  if (!std::isfinite(c.ground_z))
+    base::AddViolation(out, "ground_z", c.ground_z, "ground_z is finite");
   if (!(c.max_bottom_above_ground >= 0.f)) {
-    bad("max_bottom_above_ground", c.max_bottom_above_ground, "max_bottom_above_ground >= 0");
+    base::AddViolation(out, "max_bottom_above_ground", c.max_bottom_above_ground,
+                       "max_bottom_above_ground >= 0");
   }
   return out.str();
 }

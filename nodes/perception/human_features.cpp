@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -102,9 +102,9 @@ std::string Validate(const HumanFeatureConfig& config) {
   const auto positive_finite = [&](const char* field, float value, const char* positive,
                                    const char* finite) {
     if (!(value > 0.f)) {
-      AddViolation(out, field, value, positive);
+      base::AddViolation(out, field, value, positive);
     } else if (std::isinf(value)) {
-      AddViolation(out, field, value, finite);
+      base::AddViolation(out, field, value, finite);
     }
   };
   positive_finite("main_grid_width", config.main_grid_width, "main_grid_width > 0",
@@ -116,13 +116,13 @@ std::string Validate(const HumanFeatureConfig& config) {
   positive_finite("secondary_grid_height", config.secondary_grid_height,
                   "secondary_grid_height > 0", "secondary_grid_height is finite");
   if (!(config.block_height >= 0.f)) {
-    AddViolation(out, "block_height", config.block_height, "block_height >= 0");
+    base::AddViolation(out, "block_height", config.block_height, "block_height >= 0");
   } else if (std::isinf(config.block_height)) {
-    AddViolation(out, "block_height", config.block_height, "block_height is finite");
+    base::AddViolation(out, "block_height", config.block_height, "block_height is finite");
   }
   if (!(config.normal_max_neighbour_distance > 0.f)) {
-    AddViolation(out, "normal_max_neighbour_distance", config.normal_max_neighbour_distance,
-                 "normal_max_neighbour_distance > 0");
+    base::AddViolation(out, "normal_max_neighbour_distance", config.normal_max_neighbour_distance,
+                       "normal_max_neighbour_distance > 0");
   }
   return out.str();
 }

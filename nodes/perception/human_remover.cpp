@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -21,7 +21,7 @@ constexpr float kMinCell = 0.25f;
 
 void CheckNonNegative(std::ostringstream& out, const char* field, float value,
                       const char* constraint) {
-  if (!(value >= 0.f) || std::isinf(value)) AddViolation(out, field, value, constraint);
+  if (!(value >= 0.f) || std::isinf(value)) base::AddViolation(out, field, value, constraint);
 }
 
 bool IsFinite(const msgs::Point& p) {
@@ -67,7 +67,7 @@ std::string Validate(const HumanRemoverConfig& config) {
   CheckNonNegative(out, "margin_below", config.margin_below, "margin_below >= 0 and finite");
   CheckNonNegative(out, "margin_above", config.margin_above, "margin_above >= 0 and finite");
   if (std::isnan(config.min_score)) {
-    AddViolation(out, "min_score", config.min_score, "min_score is not NaN");
+    base::AddViolation(out, "min_score", config.min_score, "min_score is not NaN");
   }
   CheckNonNegative(out, "coast_sigma_scale", config.coast_sigma_scale,
                    "coast_sigma_scale >= 0 and finite");

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -42,12 +42,12 @@ void CheckRange(std::ostringstream& out, const char* field, float value, float l
                 float hi, bool hi_open, const char* constraint) {
   const bool above = lo_open ? value > lo : value >= lo;
   const bool below = hi_open ? value < hi : value <= hi;
-  if (!(above && below)) AddViolation(out, field, value, constraint);
+  if (!(above && below)) base::AddViolation(out, field, value, constraint);
 }
 
 void CheckPositiveFinite(std::ostringstream& out, const char* field, float value,
                          const char* constraint) {
-  if (!(value > 0.f && std::isfinite(value))) AddViolation(out, field, value, constraint);
+  if (!(value > 0.f && std::isfinite(value))) base::AddViolation(out, field, value, constraint);
 }
 
 uint32_t CellsPerSide(const ObstacleGridConfig& config) {
@@ -228,28 +228,31 @@ std::string Validate(const ObstacleGridConfig& config) {
   CheckPositiveFinite(out, "resolution", config.resolution, "0 < resolution < inf");
   CheckPositiveFinite(out, "half_size", config.half_size, "0 < half_size < inf");
   if (!(config.min_range >= 0.f && std::isfinite(config.min_range))) {
-    AddViolation(out, "min_range", config.min_range, "0 <= min_range < inf");
+    base::AddViolation(out, "min_range", config.min_range, "0 <= min_range < inf");
   }
   if (!(config.ground_min_radius >= 0.f)) {
-    AddViolation(out, "ground_min_radius", config.ground_min_radius, "ground_min_radius >= 0");
+    base::AddViolation(out, "ground_min_radius", config.ground_min_radius,
+                       "ground_min_radius >= 0");
   }
   if (!(config.ground_max_radius > config.ground_min_radius &&
         std::isfinite(config.ground_max_radius))) {
-    AddViolation(out, "ground_max_radius", config.ground_max_radius,
-                 "ground_min_radius < ground_max_radius < inf");
+    base::AddViolation(out, "ground_max_radius", config.ground_max_radius,
+                       "ground_min_radius < ground_max_radius < inf");
   }
   if (!(config.ground_min_cells >= 1)) {
-    AddViolation(out, "ground_min_cells", config.ground_min_cells, "ground_min_cells >= 1");
+    base::AddViolation(out, "ground_min_cells", config.ground_min_cells, "ground_min_cells >= 1");
   }
   CheckRange(out, "ground_max_tilt_deg", config.ground_max_tilt_deg, 0.f, false, 45.f, false,
              "0 <= ground_max_tilt_deg <= 45");
   if (!std::isfinite(config.ground_z_fallback)) {
-    AddViolation(out, "ground_z_fallback", config.ground_z_fallback, "ground_z_fallback is finite");
+    base::AddViolation(out, "ground_z_fallback", config.ground_z_fallback,
+                       "ground_z_fallback is finite");
   }
   CheckPositiveFinite(out, "max_obstacle_height", config.max_obstacle_height,
                       "0 < max_obstacle_height < inf");
   if (!std::isfinite(config.corridor_heading)) {
-    AddViolation(out, "corridor_heading", config.corridor_heading, "corridor_heading is finite");
+    base::AddViolation(out, "corridor_heading", config.corridor_heading,
+                       "corridor_heading is finite");
   }
   CheckPositiveFinite(out, "corridor_half_width", config.corridor_half_width,
                       "0 < corridor_half_width < inf");
@@ -260,15 +263,16 @@ std::string Validate(const ObstacleGridConfig& config) {
   CheckPositiveFinite(out, "height.spread_softness", h.spread_softness,
                       "0 < height.spread_softness < inf");
   if (!(h.min_points >= 1)) {
-    AddViolation(out, "height.min_points", h.min_points, "height.min_points >= 1");
+    base::AddViolation(out, "height.min_points", h.min_points, "height.min_points >= 1");
   }
 
   const CurvatureCueConfig& c = config.curvature;
   if (!(c.radius_cells >= 0 && c.radius_cells <= 8)) {
-    AddViolation(out, "curvature.radius_cells", c.radius_cells, "0 <= curvature.radius_cells <= 8");
+    base::AddViolation(out, "curvature.radius_cells", c.radius_cells,
+                       "0 <= curvature.radius_cells <= 8");
   }
   if (!(c.min_points >= 3)) {
-    AddViolation(out, "curvature.min_points", c.min_points, "curvature.min_points >= 3");
+    base::AddViolation(out, "curvature.min_points", c.min_points, "curvature.min_points >= 3");
   }
   CheckRange(out, "curvature.curvature_threshold", c.curvature_threshold, 0.f, true, 1.f / 3.f,
              false, "0 < curvature.curvature_threshold <= 1/3");
@@ -279,8 +283,8 @@ std::string Validate(const ObstacleGridConfig& config) {
   CheckPositiveFinite(out, "curvature.slope_softness_deg", c.slope_softness_deg,
                       "0 < curvature.slope_softness_deg < inf");
   if (!(c.min_cell_spread >= 0.f)) {
-    AddViolation(out, "curvature.min_cell_spread", c.min_cell_spread,
-                 "curvature.min_cell_spread >= 0");
+    base::AddViolation(out, "curvature.min_cell_spread", c.min_cell_spread,
+                       "curvature.min_cell_spread >= 0");
   }
   CheckRange(out, "curvature.min_planarity", c.min_planarity, 0.f, false, 1.f, false,
              "0 <= curvature.min_planarity <= 1");
@@ -289,22 +293,22 @@ std::string Validate(const ObstacleGridConfig& config) {
   CheckRange(out, "material.incidence_floor", m.incidence_floor, 0.f, false, 1.f, false,
              "0 <= material.incidence_floor <= 1");
   if (!(m.min_points >= 1)) {
-    AddViolation(out, "material.min_points", m.min_points, "material.min_points >= 1");
+    base::AddViolation(out, "material.min_points", m.min_points, "material.min_points >= 1");
   }
   CheckPositiveFinite(out, "material.max_spread", m.max_spread, "0 < material.max_spread < inf");
   if (!(m.reference_min_range >= 0.f)) {
-    AddViolation(out, "material.reference_min_range", m.reference_min_range,
-                 "material.reference_min_range >= 0");
+    base::AddViolation(out, "material.reference_min_range", m.reference_min_range,
+                       "material.reference_min_range >= 0");
   }
   if (!(m.reference_max_range > m.reference_min_range && std::isfinite(m.reference_max_range))) {
-    AddViolation(out, "material.reference_max_range", m.reference_max_range,
-                 "material.reference_min_range < material.reference_max_range < inf");
+    base::AddViolation(out, "material.reference_max_range", m.reference_max_range,
+                       "material.reference_min_range < material.reference_max_range < inf");
   }
   CheckPositiveFinite(out, "material.ground_tolerance", m.ground_tolerance,
                       "0 < material.ground_tolerance < inf");
   if (!(m.min_reference_cells >= 1)) {
-    AddViolation(out, "material.min_reference_cells", m.min_reference_cells,
-                 "material.min_reference_cells >= 1");
+    base::AddViolation(out, "material.min_reference_cells", m.min_reference_cells,
+                       "material.min_reference_cells >= 1");
   }
   CheckRange(out, "material.learning_rate", m.learning_rate, 0.f, true, 1.f, false,
              "0 < material.learning_rate <= 1");
@@ -317,22 +321,22 @@ std::string Validate(const ObstacleGridConfig& config) {
 
   CheckRange(out, "prior", config.prior, 0.f, true, 1.f, true, "0 < prior < 1");
   if (!(config.cue_free_probability > 0.f && config.cue_free_probability < config.prior)) {
-    AddViolation(out, "cue_free_probability", config.cue_free_probability,
-                 "0 < cue_free_probability < prior");
+    base::AddViolation(out, "cue_free_probability", config.cue_free_probability,
+                       "0 < cue_free_probability < prior");
   }
   if (!(config.cue_obstacle_probability > config.prior && config.cue_obstacle_probability < 1.f)) {
-    AddViolation(out, "cue_obstacle_probability", config.cue_obstacle_probability,
-                 "prior < cue_obstacle_probability < 1");
+    base::AddViolation(out, "cue_obstacle_probability", config.cue_obstacle_probability,
+                       "prior < cue_obstacle_probability < 1");
   }
   const char* kWeightConstraint = "0 <= weight < inf";
   if (!(config.height_weight >= 0.f && std::isfinite(config.height_weight))) {
-    AddViolation(out, "height_weight", config.height_weight, kWeightConstraint);
+    base::AddViolation(out, "height_weight", config.height_weight, kWeightConstraint);
   }
   if (!(config.curvature_weight >= 0.f && std::isfinite(config.curvature_weight))) {
-    AddViolation(out, "curvature_weight", config.curvature_weight, kWeightConstraint);
+    base::AddViolation(out, "curvature_weight", config.curvature_weight, kWeightConstraint);
   }
   if (!(config.material_weight >= 0.f && std::isfinite(config.material_weight))) {
-    AddViolation(out, "material_weight", config.material_weight, kWeightConstraint);
+    base::AddViolation(out, "material_weight", config.material_weight, kWeightConstraint);
   }
   CheckRange(out, "obstacle_threshold", config.obstacle_threshold, 0.f, false, 1.f, false,
              "0 <= obstacle_threshold <= 1");
@@ -342,8 +346,8 @@ std::string Validate(const ObstacleGridConfig& config) {
     if (side > kMaxObstacleGridCellsPerSide) {
       std::ostringstream both;
       both << config.half_size << ", resolution = " << config.resolution;
-      AddViolation(out, "half_size", both.str(),
-                   "2 * half_size / resolution <= 4096 (kMaxObstacleGridCellsPerSide)");
+      base::AddViolation(out, "half_size", both.str(),
+                         "2 * half_size / resolution <= 4096 (kMaxObstacleGridCellsPerSide)");
     }
   }
   return out.str();

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -18,12 +18,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // value > 0 and finite; the negated comparison also rejects NaN.
 void CheckPositive(std::ostringstream& out, const char* field, double value,
                    const char* constraint) {
-  if (!(value > 0.0) || std::isinf(value)) AddViolation(out, field, value, constraint);
+  if (!(value > 0.0) || std::isinf(value)) base::AddViolation(out, field, value, constraint);
 }
 
 // 0 <= value <= 1.
 void CheckUnit(std::ostringstream& out, const char* field, double value, const char* constraint) {
-  if (!(value >= 0.0 && value <= 1.0)) AddViolation(out, field, value, constraint);
+  if (!(value >= 0.0 && value <= 1.0)) base::AddViolation(out, field, value, constraint);
 }
 
 std::string FormatVector(const Eigen::Vector3f& v) {
@@ -71,12 +71,12 @@ std::string Validate(const TrackerConfig& config) {
                 "gate_mahalanobis > 0 and finite");
   CheckPositive(out, "gate_distance", config.gate_distance, "gate_distance > 0 and finite");
   if (!(config.gate_min_distance >= 0.0) || std::isinf(config.gate_min_distance)) {
-    AddViolation(out, "gate_min_distance", config.gate_min_distance,
-                 "gate_min_distance >= 0 and finite");
+    base::AddViolation(out, "gate_min_distance", config.gate_min_distance,
+                       "gate_min_distance >= 0 and finite");
   } else if (config.gate_distance > 0.0 && config.gate_min_distance > config.gate_distance) {
     std::ostringstream both;
     both << config.gate_min_distance << ", gate_distance = " << config.gate_distance;
-    AddViolation(out, "gate_min_distance", both.str(), "gate_min_distance <= gate_distance");
+    base::AddViolation(out, "gate_min_distance", both.str(), "gate_min_distance <= gate_distance");
   }
   CheckPositive(out, "acceleration_sigma", config.acceleration_sigma,
                 "acceleration_sigma > 0 and finite");
@@ -86,7 +86,7 @@ std::string Validate(const TrackerConfig& config) {
                 "initial_velocity_sigma > 0 and finite");
   CheckPositive(out, "max_speed", config.max_speed, "max_speed > 0 and finite");
   if (!(config.score_weight > 0.0 && config.score_weight <= 1.0)) {
-    AddViolation(out, "score_weight", config.score_weight, "0 < score_weight <= 1");
+    base::AddViolation(out, "score_weight", config.score_weight, "0 < score_weight <= 1");
   }
   CheckUnit(out, "person_enter_score", config.person_enter_score, "0 <= person_enter_score <= 1");
   CheckUnit(out, "person_exit_score", config.person_exit_score, "0 <= person_exit_score <= 1");
@@ -94,26 +94,29 @@ std::string Validate(const TrackerConfig& config) {
       config.person_exit_score > config.person_enter_score) {
     std::ostringstream both;
     both << config.person_exit_score << ", person_enter_score = " << config.person_enter_score;
-    AddViolation(out, "person_exit_score", both.str(), "person_exit_score <= person_enter_score");
+    base::AddViolation(out, "person_exit_score", both.str(),
+                       "person_exit_score <= person_enter_score");
   }
   if (!(config.confirm_frames >= 1)) {
-    AddViolation(out, "confirm_frames", config.confirm_frames, "confirm_frames >= 1");
+    base::AddViolation(out, "confirm_frames", config.confirm_frames, "confirm_frames >= 1");
   }
   if (!(config.tentative_coast_time >= 0.0) || std::isinf(config.tentative_coast_time)) {
-    AddViolation(out, "tentative_coast_time", config.tentative_coast_time,
-                 "tentative_coast_time >= 0 and finite");
+    base::AddViolation(out, "tentative_coast_time", config.tentative_coast_time,
+                       "tentative_coast_time >= 0 and finite");
   }
   if (!(config.max_coast_time >= 0.0) || std::isinf(config.max_coast_time)) {
-    AddViolation(out, "max_coast_time", config.max_coast_time, "max_coast_time >= 0 and finite");
+    base::AddViolation(out, "max_coast_time", config.max_coast_time,
+                       "max_coast_time >= 0 and finite");
   }
   if (config.max_coast_time >= 0.0 && std::isfinite(config.tentative_coast_time) &&
       config.tentative_coast_time > config.max_coast_time) {
     std::ostringstream both;
     both << config.tentative_coast_time << ", max_coast_time = " << config.max_coast_time;
-    AddViolation(out, "tentative_coast_time", both.str(), "tentative_coast_time <= max_coast_time");
+    base::AddViolation(out, "tentative_coast_time", both.str(),
+                       "tentative_coast_time <= max_coast_time");
   }
   if (!(config.shape_weight > 0.0 && config.shape_weight <= 1.0)) {
-    AddViolation(out, "shape_weight", config.shape_weight, "0 < shape_weight <= 1");
+    base::AddViolation(out, "shape_weight", config.shape_weight, "0 < shape_weight <= 1");
   }
   return out.str();
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "navgraph/base/atomic_file.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "perception/register.hpp"
 #include "perception/top_down.hpp"
@@ -83,9 +84,14 @@ class SnapshotNode : public engine::Node {
     std::snprintf(name, sizeof name, "%s%06llu.png", config_.prefix.c_str(),
                   static_cast<unsigned long long>(cloud->header.seq));
     const std::filesystem::path final_path = std::filesystem::path(config_.path) / name;
-    const std::filesystem::path tmp = final_path.string() + ".tmp.png";
-    image.Write(tmp);
-    std::filesystem::rename(tmp, final_path);
+    const auto failure = base::WriteFileAtomicallyByName(
+        final_path,
+        [&](const std::filesystem::path& tmp) {
+          image.Write(tmp);  // throws when it cannot
+          return std::string();
+        },
+        {}, ".tmp.png");  // OpenCV picks the encoder by the extension
+    if (failure) throw std::runtime_error(final_path.string() + ": " + failure->message());
   }
 
  private:

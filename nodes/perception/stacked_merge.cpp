@@ -6,26 +6,24 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::perception {
 
 std::string Validate(const StackedMergeConfig& c) {
   std::ostringstream out;
-  auto bad = [&](const char* what, double v, const char* constraint) {
-    if (out.tellp() > 0) out << '\n';
-    out << what << " = " << v << ". Violated constraint: " << constraint;
-  };
   if (!(c.ring_spacing > 0.f && c.ring_spacing < 1.f)) {
-    bad("ring_spacing", c.ring_spacing, "0 < ring_spacing < 1 rad");
+    base::AddViolation(out, "ring_spacing", c.ring_spacing, "0 < ring_spacing < 1 rad");
   }
   if (!(c.gap_factor > 0.f && std::isfinite(c.gap_factor))) {
-    bad("gap_factor", c.gap_factor, "gap_factor > 0");
+    base::AddViolation(out, "gap_factor", c.gap_factor, "gap_factor > 0");
   }
   if (!(c.xy_tolerance >= 0.f && std::isfinite(c.xy_tolerance))) {
-    bad("xy_tolerance", c.xy_tolerance, "xy_tolerance >= 0");
+    base::AddViolation(out, "xy_tolerance", c.xy_tolerance, "xy_tolerance >= 0");
   }
-  if (!(c.min_range >= 0.f)) bad("min_range", c.min_range, "min_range >= 0");
+  if (!(c.min_range >= 0.f)) base::AddViolation(out, "min_range", c.min_range, "min_range >= 0");
   if (!(c.max_merged_height > 0.f)) {
-    bad("max_merged_height", c.max_merged_height, "max_merged_height > 0");
+    base::AddViolation(out, "max_merged_height", c.max_merged_height, "max_merged_height > 0");
   }
   return out.str();
 }

@@ -15,7 +15,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 #include "perception/curves.hpp"
 
 namespace navgraph::perception {
@@ -376,36 +376,36 @@ void TrainingSet::Add(std::span<const float> sample, int label, std::optional<in
 std::string Validate(const TrainingSet& set) {
   std::ostringstream out;
   const std::size_t n = set.size();
-  if (set.dims < 1) AddViolation(out, "dims", set.dims, "dims >= 1");
+  if (set.dims < 1) base::AddViolation(out, "dims", set.dims, "dims >= 1");
   const bool sized = set.dims >= 1 && set.features.size() == n * static_cast<std::size_t>(set.dims);
   if (set.dims >= 1 && !sized) {
-    AddViolation(out, "features.size()", set.features.size(),
-                 "features.size() == labels.size() * dims = " +
-                     std::to_string(n * static_cast<std::size_t>(set.dims)));
+    base::AddViolation(out, "features.size()", set.features.size(),
+                       "features.size() == labels.size() * dims = " +
+                           std::to_string(n * static_cast<std::size_t>(set.dims)));
   }
   std::size_t counts[2] = {0, 0};
   for (std::size_t i = 0; i < n; ++i) {
     if (set.labels[i] != 0 && set.labels[i] != 1) {
-      AddViolation(out, "labels[" + std::to_string(i) + "]", set.labels[i],
-                   "labels are 0 (other) or 1 (person)");
+      base::AddViolation(out, "labels[" + std::to_string(i) + "]", set.labels[i],
+                         "labels are 0 (other) or 1 (person)");
       break;
     }
     ++counts[set.labels[i]];
   }
   if (!set.groups.empty() && set.groups.size() != n) {
-    AddViolation(out, "groups.size()", set.groups.size(),
-                 "groups is empty or groups.size() == labels.size() = " + std::to_string(n));
+    base::AddViolation(out, "groups.size()", set.groups.size(),
+                       "groups is empty or groups.size() == labels.size() = " + std::to_string(n));
   }
-  if (counts[1] < 2) AddViolation(out, "persons", counts[1], "at least 2 samples labelled 1");
-  if (counts[0] < 2) AddViolation(out, "others", counts[0], "at least 2 samples labelled 0");
+  if (counts[1] < 2) base::AddViolation(out, "persons", counts[1], "at least 2 samples labelled 1");
+  if (counts[0] < 2) base::AddViolation(out, "others", counts[0], "at least 2 samples labelled 0");
   if (sized) {
     const auto dims = static_cast<std::size_t>(set.dims);
     for (std::size_t i = 0; i < set.features.size(); ++i) {
       if (!std::isfinite(set.features[i])) {
-        AddViolation(out,
-                     "features[sample " + std::to_string(i / dims) + ", dim " +
-                         std::to_string(i % dims) + "]",
-                     set.features[i], "features are finite");
+        base::AddViolation(out,
+                           "features[sample " + std::to_string(i / dims) + ", dim " +
+                               std::to_string(i % dims) + "]",
+                           set.features[i], "features are finite");
         break;
       }
     }
@@ -416,30 +416,30 @@ std::string Validate(const TrainingSet& set) {
 std::string Validate(const SvmTrainConfig& config) {
   std::ostringstream out;
   const auto check_grid = [&](const char* name, const std::vector<double>& grid) {
-    if (grid.empty()) AddViolation(out, std::string(name) + ".size()", 0, "not empty");
+    if (grid.empty()) base::AddViolation(out, std::string(name) + ".size()", 0, "not empty");
     for (std::size_t i = 0; i < grid.size(); ++i) {
       if (!(grid[i] > 0.0) || std::isinf(grid[i])) {
-        AddViolation(out, std::string(name) + "[" + std::to_string(i) + "]", grid[i],
-                     "finite and > 0");
+        base::AddViolation(out, std::string(name) + "[" + std::to_string(i) + "]", grid[i],
+                           "finite and > 0");
       }
     }
   };
   check_grid("c_grid", config.c_grid);
   check_grid("gamma_grid", config.gamma_grid);
-  if (config.folds < 2) AddViolation(out, "folds", config.folds, "folds >= 2");
+  if (config.folds < 2) base::AddViolation(out, "folds", config.folds, "folds >= 2");
   if (config.max_iterations < 1) {
-    AddViolation(out, "max_iterations", config.max_iterations, "max_iterations >= 1");
+    base::AddViolation(out, "max_iterations", config.max_iterations, "max_iterations >= 1");
   }
   if (!(config.epsilon > 0.0) || std::isinf(config.epsilon)) {
-    AddViolation(out, "epsilon", config.epsilon, "finite and > 0");
+    base::AddViolation(out, "epsilon", config.epsilon, "finite and > 0");
   }
   if (!(config.auc_tolerance >= 0.0 && config.auc_tolerance < 1.0)) {
-    AddViolation(out, "auc_tolerance", config.auc_tolerance, "0 <= auc_tolerance < 1");
+    base::AddViolation(out, "auc_tolerance", config.auc_tolerance, "0 <= auc_tolerance < 1");
   }
   if (config.folds >= 2 &&
       config.max_training_samples < 2 * static_cast<std::size_t>(config.folds)) {
-    AddViolation(out, "max_training_samples", config.max_training_samples,
-                 "max_training_samples >= 2 * folds");
+    base::AddViolation(out, "max_training_samples", config.max_training_samples,
+                       "max_training_samples >= 2 * folds");
   }
   return out.str();
 }

@@ -11,6 +11,7 @@
 
 #include "mapping/pose_graph_io.hpp"
 #include "mapping/pose_graph_math.hpp"
+#include "navgraph/base/angle.hpp"
 #include "pose_graph_synthetic.hpp"
 
 namespace navgraph::mapping {
@@ -48,7 +49,7 @@ Eigen::Matrix<double, Space::kDof, Space::kDof> NumericJacobian(const State& z_i
     const State am = wrt_a ? Oplus(a, d) : a, bm = wrt_a ? b : Oplus(b, d);
     auto ep = EdgeError(z_inv, ap, bp), em = EdgeError(z_inv, am, bm);
     if constexpr (D == 3) {  // the angle difference across the ±π cut
-      ep[2] = em[2] + NormalizeAngle(ep[2] - em[2]);
+      ep[2] = em[2] + base::WrapAngle(ep[2] - em[2]);
     }
     j.col(c) = (ep - em) / (2 * h);
   }
@@ -109,9 +110,9 @@ TEST(PoseGraphError, MatchesTheG2oDefinition) {
     EXPECT_LT((e.head<3>() - e_pose.translation()).norm(), 1e-9);
     EXPECT_LT((e.tail<3>() - q.vec()).norm(), 1e-9);
   }
-  EXPECT_DOUBLE_EQ(NormalizeAngle(-std::numbers::pi), std::numbers::pi);
-  EXPECT_DOUBLE_EQ(NormalizeAngle(3 * std::numbers::pi), std::numbers::pi);
-  EXPECT_NEAR(NormalizeAngle(2 * std::numbers::pi + 0.5), 0.5, 1e-15);
+  EXPECT_DOUBLE_EQ(base::WrapAngle(-std::numbers::pi), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(base::WrapAngle(3 * std::numbers::pi), std::numbers::pi);
+  EXPECT_NEAR(base::WrapAngle(2 * std::numbers::pi + 0.5), 0.5, 1e-15);
 }
 
 double MaxPositionError2D(const testing::Synthetic2D& s) {
@@ -146,7 +147,7 @@ TEST(PoseGraphOptimize, NoiseFree2DReachesZeroAndTheTruth) {
   EXPECT_LT(r.final_chi2, 1e-12);
   EXPECT_LT(MaxPositionError2D(s), 1e-8);
   for (int i = 0; i < s.graph.NumVertices(); ++i) {
-    EXPECT_NEAR(NormalizeAngle(s.graph.Estimate(i).theta - s.truth[i].theta), 0.0, 1e-9);
+    EXPECT_NEAR(base::WrapAngle(s.graph.Estimate(i).theta - s.truth[i].theta), 0.0, 1e-9);
   }
 }
 

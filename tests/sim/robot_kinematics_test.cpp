@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "navgraph/base/angle.hpp"
 #include "sim/robot/robot.hpp"
 
 namespace navgraph::sim {
@@ -82,7 +83,7 @@ TEST(KinematicRobot, ConstantCurvatureClosesTheCircle) {
     }
     EXPECT_NEAR(robot.state().x, 1.0, 1e-9) << steps;
     EXPECT_NEAR(robot.state().y, 1.0, 1e-9) << steps;
-    EXPECT_NEAR(WrapAngle(robot.state().theta), 0.0, 1e-9) << steps;
+    EXPECT_NEAR(base::WrapAngle(robot.state().theta), 0.0, 1e-9) << steps;
     EXPECT_NEAR(robot.state().distance, 4.0 * kPi, 1e-9);
   }
   // A straight line stays straight, whatever the step.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "localization/dead_reckoning.hpp"
+#include "navgraph/base/angle.hpp"
 #include "nmea/decoder.hpp"
 #include "odometry/decoders.hpp"
 #include "sim/robot/robot.hpp"
@@ -81,7 +82,7 @@ WheelRun RunWheels(const std::vector<RobotState>& states, const WheelEncoderConf
     if (out.size() != 1) continue;
     std::optional<double> yaw;
     if (truth_yaw && i > 0) {
-      yaw = WrapAngle(states[i].theta - states[prev].theta) / (states[i].t - states[prev].t);
+      yaw = base::WrapAngle(states[i].theta - states[prev].theta) / (states[i].t - states[prev].t);
     }
     reckoner.Add(out[0].header.stamp_ns, out[0].left_speed, out[0].right_speed, yaw);
     run.left_ticks = out[0].left_ticks;
@@ -143,8 +144,8 @@ TEST(WheelEncoderSim, ScaleErrorShowsAsTheExpectedLengthError) {
   EXPECT_NEAR(run.distance, 0.5 * (left + right), 1e-6);
   EXPECT_NEAR(run.distance / length, 0.5 * (1 / 1.005 + 1 / 0.997), 1e-5);
   // The difference bends the reckoned path left: Δθ = (right − left) / track.
-  EXPECT_NEAR(run.pose.theta, WrapAngle((length / 0.997 - length / 1.005) / config.track_width),
-              1e-3);
+  EXPECT_NEAR(run.pose.theta,
+              base::WrapAngle((length / 0.997 - length / 1.005) / config.track_width), 1e-3);
 }
 
 TEST(WheelEncoderSim, WithAGyroTheRouteIsReproducedWithinTheScaleError) {

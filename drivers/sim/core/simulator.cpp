@@ -7,13 +7,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/angle.hpp"
 #include "sim/core/raycast.hpp"
 #include "sim/osm/geo.hpp"
 
 namespace navgraph::sim {
 namespace {
-
-double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 RobotState Interpolate(const RobotState& a, const RobotState& b, double t) {
   if (b.t <= a.t) return b;
@@ -22,7 +21,7 @@ RobotState Interpolate(const RobotState& a, const RobotState& b, double t) {
   r.t = t;
   r.x = a.x + s * (b.x - a.x);
   r.y = a.y + s * (b.y - a.y);
-  r.theta = WrapAngle(a.theta + s * WrapAngle(b.theta - a.theta));
+  r.theta = base::WrapAngle(a.theta + s * base::WrapAngle(b.theta - a.theta));
   r.curvature = a.curvature + s * (b.curvature - a.curvature);
   r.speed = a.speed + s * (b.speed - a.speed);
   r.distance = a.distance + s * (b.distance - a.distance);

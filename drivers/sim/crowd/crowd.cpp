@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/angle.hpp"
+#include "navgraph/base/violation.hpp"
 #include "sim/crowd/body.hpp"
 #include "sim/crowd/geometry.hpp"
 #include "sim/crowd/network.hpp"
@@ -16,13 +18,13 @@
 namespace navgraph::sim {
 namespace {
 
+using base::WrapAngle;
 using crowd_internal::Chance;
 using crowd_internal::Index;
 using crowd_internal::Link;
 using crowd_internal::PathSample;
 using crowd_internal::Uniform;
 using crowd_internal::Walkway;
-using crowd_internal::WrapAngle;
 using Eigen::Vector2d;
 
 constexpr double kPi = std::numbers::pi;
@@ -102,9 +104,10 @@ struct Actor {
   Kin prev, curr;
 };
 
+// The crowd's violations share one line ("; "): the scenario prefixes each line of a
+// section's message with the section's name.
 void Fail(std::ostringstream& msg, const char* field, double value, const char* constraint) {
-  msg << (msg.tellp() > 0 ? "; " : "") << field << " = " << value
-      << ". Violated constraint: " << constraint;
+  base::AppendLine(msg, base::Violation(field, value, constraint), "; ");
 }
 
 }  // namespace

@@ -120,11 +120,6 @@ std::vector<Vector2d> Resample(std::span<const Vector2d> line, double max_spacin
   return out;
 }
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
-
 void Grid::Insert(const Vector2d& lo, const Vector2d& hi, uint32_t item) {
   if (!lo.allFinite() || !hi.allFinite()) return;
   const int64_t x0 = static_cast<int64_t>(std::floor(lo.x() / cell_));

@@ -30,7 +30,6 @@ double Length(std::span<const Eigen::Vector2d> line);
 std::vector<Eigen::Vector2d> OffsetPolyline(std::span<const Eigen::Vector2d> line, double offset);
 // Points at equal arc-length spacing ≤ max_spacing, first and last kept.
 std::vector<Eigen::Vector2d> Resample(std::span<const Eigen::Vector2d> line, double max_spacing);
-double WrapAngle(double a);  // to (-π, π]
 
 // Items (indices) registered over axis-aligned boxes; a query returns those whose box
 // covers the cell of a point, sorted, without repeats. Thread-compatible.

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "navgraph/base/violation.hpp"
 #include "navgraph/msgs/messages.hpp"
 
 namespace navgraph::sim {
@@ -154,10 +155,10 @@ void CheckPolygon(const Polygon& poly, const char* kind, size_t index, uint32_t 
 void CheckDescription(const WorldDescription& w) {
   if (!w.min.allFinite() || !w.max.allFinite() || !(w.max.x() > w.min.x()) ||
       !(w.max.y() > w.min.y())) {
-    std::ostringstream os;
-    os << "world bounds min = (" << w.min.x() << ", " << w.min.y() << "), max = (" << w.max.x()
-       << ", " << w.max.y() << "). Violated constraint: min < max, finite";
-    Bad(os.str());
+    std::ostringstream bounds;
+    bounds << "(" << w.min.x() << ", " << w.min.y() << "), max = (" << w.max.x() << ", "
+           << w.max.y() << ")";
+    Bad("world bounds " + base::Violation("min", bounds.str(), "min < max, finite"));
   }
   for (size_t i = 0; i < w.buildings.size(); ++i) {
     CheckPolygon(w.buildings[i].footprint, "buildings", i, w.buildings[i].id);
@@ -812,41 +813,37 @@ void AddRing(WorldMesh& mesh, std::vector<Vec2> ring, bool hole, double height, 
 // ---------------------------------------------------------------------------------------
 
 std::string Validate(const MeshConfig& c) {
-  std::ostringstream os;
-  auto fail = [&](const char* key, double value, const char* constraint) {
-    os << key << " = " << value << ". Violated constraint: " << constraint;
-    return os.str();
-  };
   if (!(c.ground_cell > 0.0 && c.ground_cell <= 2.0))
-    return fail("ground_cell", c.ground_cell, "0 < ground_cell <= 2");
+    return base::Violation("ground_cell", c.ground_cell, "0 < ground_cell <= 2");
   if (c.tile_cells < 16 || c.tile_cells > 4096)
-    return fail("tile_cells", c.tile_cells, "16 <= tile_cells <= 4096");
+    return base::Violation("tile_cells", c.tile_cells, "16 <= tile_cells <= 4096");
   if (static_cast<size_t>(c.ground_material) >= static_cast<size_t>(Material::kCount))
-    return fail("ground_material", static_cast<double>(c.ground_material), "a Material");
+    return base::Violation("ground_material", static_cast<double>(c.ground_material), "a Material");
   if (!(std::abs(c.ground_elevation) <= 1.0))
-    return fail("ground_elevation", c.ground_elevation, "|ground_elevation| <= 1");
+    return base::Violation("ground_elevation", c.ground_elevation, "|ground_elevation| <= 1");
   if (!(c.max_ground_cells >= 1.0))
-    return fail("max_ground_cells", c.max_ground_cells, "max_ground_cells >= 1");
+    return base::Violation("max_ground_cells", c.max_ground_cells, "max_ground_cells >= 1");
   if (!(c.stripe_width > 0.0 && std::isfinite(c.stripe_width)))
-    return fail("stripe_width", c.stripe_width, "stripe_width > 0");
+    return base::Violation("stripe_width", c.stripe_width, "stripe_width > 0");
   if (!(c.stripe_gap > 0.0 && std::isfinite(c.stripe_gap)))
-    return fail("stripe_gap", c.stripe_gap, "stripe_gap > 0");
+    return base::Violation("stripe_gap", c.stripe_gap, "stripe_gap > 0");
   if (!(c.floor_height > 0.0 && std::isfinite(c.floor_height)))
-    return fail("floor_height", c.floor_height, "floor_height > 0");
+    return base::Violation("floor_height", c.floor_height, "floor_height > 0");
   if (!(c.window_bottom >= 0.0))
-    return fail("window_bottom", c.window_bottom, "window_bottom >= 0");
+    return base::Violation("window_bottom", c.window_bottom, "window_bottom >= 0");
   if (!(c.window_top > c.window_bottom))
-    return fail("window_top", c.window_top, "window_top > window_bottom");
+    return base::Violation("window_top", c.window_top, "window_top > window_bottom");
   if (!(c.window_top <= c.floor_height))
-    return fail("window_top", c.window_top, "window_top <= floor_height");
+    return base::Violation("window_top", c.window_top, "window_top <= floor_height");
   if (!(c.window_width > 0.0 && std::isfinite(c.window_width)))
-    return fail("window_width", c.window_width, "window_width > 0");
+    return base::Violation("window_width", c.window_width, "window_width > 0");
   if (!(c.pier_width > 0.0 && std::isfinite(c.pier_width)))
-    return fail("pier_width", c.pier_width, "pier_width > 0");
+    return base::Violation("pier_width", c.pier_width, "pier_width > 0");
   if (c.cylinder_sides < 3 || c.cylinder_sides > 256)
-    return fail("cylinder_sides", c.cylinder_sides, "3 <= cylinder_sides <= 256");
+    return base::Violation("cylinder_sides", c.cylinder_sides, "3 <= cylinder_sides <= 256");
   if (c.sphere_subdivisions < 0 || c.sphere_subdivisions > 3)
-    return fail("sphere_subdivisions", c.sphere_subdivisions, "0 <= sphere_subdivisions <= 3");
+    return base::Violation("sphere_subdivisions", c.sphere_subdivisions,
+                           "0 <= sphere_subdivisions <= 3");
   return "";
 }
 

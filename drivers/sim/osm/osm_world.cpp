@@ -35,6 +35,7 @@
 #include <utility>
 #include <vector>
 
+#include "navgraph/base/violation.hpp"
 #include "sim/osm/geo.hpp"
 #include "sim/world/random.hpp"
 
@@ -665,8 +666,7 @@ std::string Validate(const OsmConfig& config) {
   std::string errors;
   auto check = [&errors](bool ok, const std::string& field, double value,
                          const std::string& constraint) {
-    if (!ok)
-      errors += field + " = " + Number(value) + ". Violated constraint: " + constraint + "\n";
+    if (!ok) errors += base::Violation(field, value, constraint) + "\n";
   };
   if (config.file.empty()) errors += "file is empty. Violated constraint: file names an OSM file\n";
   auto latitude = [&check](const std::string& field, double v) {

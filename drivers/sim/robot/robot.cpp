@@ -7,61 +7,56 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/angle.hpp"
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::sim {
 namespace {
-
-std::string Violation(const char* field, double value, const char* constraint) {
-  std::ostringstream out;
-  out << field << " = " << value << ". Violated constraint: " << constraint;
-  return out.str();
-}
 
 bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);  // [-π, π]
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
-
 std::string Validate(const RobotLimits& l) {
   if (!(l.max_speed > 0) || !Finite(l.max_speed)) {
-    return Violation("max_speed", l.max_speed, "0 < max_speed < inf");
+    return base::Violation("max_speed", l.max_speed, "0 < max_speed < inf");
   }
   if (!(l.max_acceleration > 0) || !Finite(l.max_acceleration)) {
-    return Violation("max_acceleration", l.max_acceleration, "0 < max_acceleration < inf");
+    return base::Violation("max_acceleration", l.max_acceleration, "0 < max_acceleration < inf");
   }
   if (!(l.max_deceleration > 0) || !Finite(l.max_deceleration)) {
-    return Violation("max_deceleration", l.max_deceleration, "0 < max_deceleration < inf");
+    return base::Violation("max_deceleration", l.max_deceleration, "0 < max_deceleration < inf");
   }
   if (!(l.max_curvature > 0) || !Finite(l.max_curvature)) {
-    return Violation("max_curvature", l.max_curvature, "0 < max_curvature < inf");
+    return base::Violation("max_curvature", l.max_curvature, "0 < max_curvature < inf");
   }
   if (!(l.max_curvature_rate > 0) || !Finite(l.max_curvature_rate)) {
-    return Violation("max_curvature_rate", l.max_curvature_rate, "0 < max_curvature_rate < inf");
+    return base::Violation("max_curvature_rate", l.max_curvature_rate,
+                           "0 < max_curvature_rate < inf");
   }
   return "";
 }
 
 std::string Validate(const FollowerConfig& c) {
   if (!(c.cruise_speed > 0) || !Finite(c.cruise_speed)) {
-    return Violation("cruise_speed", c.cruise_speed, "0 < cruise_speed < inf");
+    return base::Violation("cruise_speed", c.cruise_speed, "0 < cruise_speed < inf");
   }
   if (!(c.lookahead > 0) || !Finite(c.lookahead)) {
-    return Violation("lookahead", c.lookahead, "0 < lookahead < inf");
+    return base::Violation("lookahead", c.lookahead, "0 < lookahead < inf");
   }
   if (!(c.max_lateral_accel > 0) || !Finite(c.max_lateral_accel)) {
-    return Violation("max_lateral_accel", c.max_lateral_accel, "0 < max_lateral_accel < inf");
+    return base::Violation("max_lateral_accel", c.max_lateral_accel, "0 < max_lateral_accel < inf");
   }
   if (!(c.goal_tolerance > 0) || !Finite(c.goal_tolerance)) {
-    return Violation("goal_tolerance", c.goal_tolerance, "0 < goal_tolerance < inf");
+    return base::Violation("goal_tolerance", c.goal_tolerance, "0 < goal_tolerance < inf");
   }
   if (!(c.deceleration_share > 0 && c.deceleration_share <= 1)) {
-    return Violation("deceleration_share", c.deceleration_share, "0 < deceleration_share <= 1");
+    return base::Violation("deceleration_share", c.deceleration_share,
+                           "0 < deceleration_share <= 1");
   }
   if (!(c.profile_resolution > 0) || !Finite(c.profile_resolution)) {
-    return Violation("profile_resolution", c.profile_resolution, "0 < profile_resolution < inf");
+    return base::Violation("profile_resolution", c.profile_resolution,
+                           "0 < profile_resolution < inf");
   }
   return "";
 }
@@ -74,7 +69,7 @@ KinematicRobot::KinematicRobot(const RobotLimits& limits, const RobotState& init
   if (const std::string error = Validate(limits); !error.empty()) {
     throw std::invalid_argument("RobotLimits: " + error);
   }
-  state_.theta = WrapAngle(state_.theta);
+  state_.theta = base::WrapAngle(state_.theta);
 }
 
 void KinematicRobot::Step(double dt, const Command& command) {
@@ -110,7 +105,7 @@ void KinematicRobot::Step(double dt, const Command& command) {
     state_.x += (std::sin(th1) - std::sin(th0)) / k;
     state_.y -= (std::cos(th1) - std::cos(th0)) / k;
   }
-  state_.theta = WrapAngle(th0 + turn);
+  state_.theta = base::WrapAngle(th0 + turn);
   state_.curvature = k;
   state_.speed = v1;
   state_.distance += s;

@@ -132,7 +132,4 @@ class RouteFollower {
   bool finished_ = false;
 };
 
-// The heading wrapped to (-π, π].
-double WrapAngle(double angle);
-
 }  // namespace navgraph::sim

@@ -7,18 +7,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/angle.hpp"
+#include "navgraph/base/violation.hpp"
 #include "stream/checked_line.hpp"
 
 namespace navgraph::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-std::string Violation(const char* field, double value, const char* constraint) {
-  std::ostringstream out;
-  out << field << " = " << value << ". Violated constraint: " << constraint;
-  return out.str();
-}
 
 bool Positive(double v) { return v > 0 && std::isfinite(v); }
 bool NonNegative(double v) { return v >= 0 && std::isfinite(v); }
@@ -101,30 +97,32 @@ std::string Printf(const char* format, double v) {
 
 std::string Validate(const WheelEncoderConfig& c) {
   if (!Positive(c.ticks_per_revolution)) {
-    return Violation("ticks_per_revolution", c.ticks_per_revolution, "ticks_per_revolution > 0");
+    return base::Violation("ticks_per_revolution", c.ticks_per_revolution,
+                           "ticks_per_revolution > 0");
   }
-  if (!Positive(c.wheel_radius)) return Violation("wheel_radius", c.wheel_radius, "> 0");
-  if (!Positive(c.track_width)) return Violation("track_width", c.track_width, "> 0");
+  if (!Positive(c.wheel_radius)) return base::Violation("wheel_radius", c.wheel_radius, "> 0");
+  if (!Positive(c.track_width)) return base::Violation("track_width", c.track_width, "> 0");
   if (!(c.scale_error_left > -0.5 && c.scale_error_left < 0.5)) {
-    return Violation("scale_error_left", c.scale_error_left, "-0.5 < scale_error_left < 0.5");
+    return base::Violation("scale_error_left", c.scale_error_left, "-0.5 < scale_error_left < 0.5");
   }
   if (!(c.scale_error_right > -0.5 && c.scale_error_right < 0.5)) {
-    return Violation("scale_error_right", c.scale_error_right, "-0.5 < scale_error_right < 0.5");
+    return base::Violation("scale_error_right", c.scale_error_right,
+                           "-0.5 < scale_error_right < 0.5");
   }
   if (!(c.slip_sigma >= 0 && c.slip_sigma <= 0.5)) {
-    return Violation("slip_sigma", c.slip_sigma, "0 <= slip_sigma <= 0.5");
+    return base::Violation("slip_sigma", c.slip_sigma, "0 <= slip_sigma <= 0.5");
   }
   if (c.counter_bits < 2 || c.counter_bits > 64) {
-    return Violation("counter_bits", c.counter_bits, "2 <= counter_bits <= 64");
+    return base::Violation("counter_bits", c.counter_bits, "2 <= counter_bits <= 64");
   }
   const uint64_t mask = CounterMask(c.counter_bits);
   if (c.initial_left > mask) {
-    return Violation("initial_left", static_cast<double>(c.initial_left),
-                     "initial_left < 2^counter_bits");
+    return base::Violation("initial_left", static_cast<double>(c.initial_left),
+                           "initial_left < 2^counter_bits");
   }
   if (c.initial_right > mask) {
-    return Violation("initial_right", static_cast<double>(c.initial_right),
-                     "initial_right < 2^counter_bits");
+    return base::Violation("initial_right", static_cast<double>(c.initial_right),
+                           "initial_right < 2^counter_bits");
   }
   return "";
 }
@@ -138,7 +136,7 @@ std::string WheelEncoderSim::Sample(const RobotState& prev, const RobotState& no
   const int64_t stamp_us = StampUs(stamp_ns, "WheelEncoderSim::Sample");
   // The ground each wheel rolled over: s ∓ Δθ b/2.
   const double s = now.distance - prev.distance;
-  const double turn = WrapAngle(now.theta - prev.theta);
+  const double turn = base::WrapAngle(now.theta - prev.theta);
   const double half = 0.5 * config_.track_width * turn;
   const double ground[2] = {s - half, s + half};
   const double scale[2] = {config_.scale_error_left, config_.scale_error_right};
@@ -167,13 +165,13 @@ std::string WheelEncoderSim::Sample(const RobotState& prev, const RobotState& no
 // GyroSim
 
 std::string Validate(const GyroConfig& c) {
-  if (!std::isfinite(c.bias)) return Violation("bias", c.bias, "finite");
+  if (!std::isfinite(c.bias)) return base::Violation("bias", c.bias, "finite");
   if (!NonNegative(c.bias_walk_sigma)) {
-    return Violation("bias_walk_sigma", c.bias_walk_sigma, "bias_walk_sigma >= 0");
+    return base::Violation("bias_walk_sigma", c.bias_walk_sigma, "bias_walk_sigma >= 0");
   }
-  if (!NonNegative(c.noise_sigma)) return Violation("noise_sigma", c.noise_sigma, ">= 0");
+  if (!NonNegative(c.noise_sigma)) return base::Violation("noise_sigma", c.noise_sigma, ">= 0");
   if (!(c.scale_error > -0.5 && c.scale_error < 0.5)) {
-    return Violation("scale_error", c.scale_error, "-0.5 < scale_error < 0.5");
+    return base::Violation("scale_error", c.scale_error, "-0.5 < scale_error < 0.5");
   }
   return "";
 }
@@ -204,42 +202,42 @@ std::string GyroSim::Sample(const RobotState& truth, int64_t stamp_ns) {
 std::string Validate(const GnssConfig& c) {
   const auto upper = [](char ch) { return ch >= 'A' && ch <= 'Z'; };
   if (c.talker.size() != 2 || !upper(c.talker[0]) || !upper(c.talker[1])) {
-    return "talker = '" + c.talker + "'. Violated constraint: two upper-case letters";
+    return base::Violation("talker", "'" + c.talker + "'", "two upper-case letters");
   }
   if (!(c.rate_hz >= 1 && c.rate_hz <= 10)) {
-    return Violation("rate_hz", c.rate_hz, "1 <= rate_hz <= 10");
+    return base::Violation("rate_hz", c.rate_hz, "1 <= rate_hz <= 10");
   }
   if (!NonNegative(c.horizontal_sigma)) {
-    return Violation("horizontal_sigma", c.horizontal_sigma, "horizontal_sigma >= 0");
+    return base::Violation("horizontal_sigma", c.horizontal_sigma, "horizontal_sigma >= 0");
   }
   if (!NonNegative(c.vertical_sigma)) {
-    return Violation("vertical_sigma", c.vertical_sigma, "vertical_sigma >= 0");
+    return base::Violation("vertical_sigma", c.vertical_sigma, "vertical_sigma >= 0");
   }
   if (!(c.correlated_share >= 0 && c.correlated_share <= 1)) {
-    return Violation("correlated_share", c.correlated_share, "0 <= correlated_share <= 1");
+    return base::Violation("correlated_share", c.correlated_share, "0 <= correlated_share <= 1");
   }
   if (!Positive(c.correlation_time)) {
-    return Violation("correlation_time", c.correlation_time, "correlation_time > 0");
+    return base::Violation("correlation_time", c.correlation_time, "correlation_time > 0");
   }
-  if (!NonNegative(c.speed_sigma)) return Violation("speed_sigma", c.speed_sigma, ">= 0");
+  if (!NonNegative(c.speed_sigma)) return base::Violation("speed_sigma", c.speed_sigma, ">= 0");
   if (c.satellites_open_sky < 4 || c.satellites_open_sky > 99) {
-    return Violation("satellites_open_sky", c.satellites_open_sky,
-                     "4 <= satellites_open_sky <= 99");
+    return base::Violation("satellites_open_sky", c.satellites_open_sky,
+                           "4 <= satellites_open_sky <= 99");
   }
   if (!(c.hdop_open_sky > 0 && c.hdop_open_sky < 50)) {
-    return Violation("hdop_open_sky", c.hdop_open_sky, "0 < hdop_open_sky < 50");
+    return base::Violation("hdop_open_sky", c.hdop_open_sky, "0 < hdop_open_sky < 50");
   }
   if (!NonNegative(c.multipath_sigma)) {
-    return Violation("multipath_sigma", c.multipath_sigma, "multipath_sigma >= 0");
+    return base::Violation("multipath_sigma", c.multipath_sigma, "multipath_sigma >= 0");
   }
   if (!Positive(c.multipath_time)) {
-    return Violation("multipath_time", c.multipath_time, "multipath_time > 0");
+    return base::Violation("multipath_time", c.multipath_time, "multipath_time > 0");
   }
   if (!(c.no_fix_blocked >= 0 && c.no_fix_blocked < 1)) {
-    return Violation("no_fix_blocked", c.no_fix_blocked, "0 <= no_fix_blocked < 1");
+    return base::Violation("no_fix_blocked", c.no_fix_blocked, "0 <= no_fix_blocked < 1");
   }
   if (!std::isfinite(c.geoid_separation)) {
-    return Violation("geoid_separation", c.geoid_separation, "finite");
+    return base::Violation("geoid_separation", c.geoid_separation, "finite");
   }
   return "";
 }
@@ -361,12 +359,13 @@ std::vector<std::string> GnssSim::Sample(double latitude, double longitude, doub
 
 std::string Validate(const SkyConfig& c) {
   if (c.azimuth_rays < 4 || c.azimuth_rays > 100000) {
-    return Violation("azimuth_rays", c.azimuth_rays, "4 <= azimuth_rays <= 100000");
+    return base::Violation("azimuth_rays", c.azimuth_rays, "4 <= azimuth_rays <= 100000");
   }
   if (!(c.elevation_mask_deg >= 0 && c.elevation_mask_deg < 90)) {
-    return Violation("elevation_mask_deg", c.elevation_mask_deg, "0 <= elevation_mask_deg < 90");
+    return base::Violation("elevation_mask_deg", c.elevation_mask_deg,
+                           "0 <= elevation_mask_deg < 90");
   }
-  if (!Positive(c.max_range)) return Violation("max_range", c.max_range, "max_range > 0");
+  if (!Positive(c.max_range)) return base::Violation("max_range", c.max_range, "max_range > 0");
   return "";
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "navgraph/base/violation.hpp"
 #include "sim/world/geometry2d.hpp"
 #include "sim/world/random.hpp"
 
@@ -507,83 +508,83 @@ void CityBuilder::SetBounds() {
   w_.max = hi + Vec::Constant(c_.margin);
 }
 
-std::string Fmt(const char* field, double v, const char* constraint) {
-  std::ostringstream s;
-  s << field << " = " << v << ". Violated constraint: " << constraint;
-  return s.str();
-}
-
 }  // namespace
 
 std::string Validate(const CityConfig& c) {
-  if (c.blocks_x < 2) return Fmt("blocks_x", c.blocks_x, "blocks_x >= 2");
-  if (c.blocks_y < 2) return Fmt("blocks_y", c.blocks_y, "blocks_y >= 2");
-  if (c.blocks_x > 40) return Fmt("blocks_x", c.blocks_x, "blocks_x <= 40");
-  if (c.blocks_y > 40) return Fmt("blocks_y", c.blocks_y, "blocks_y <= 40");
-  if (!(c.block_min >= 40.0)) return Fmt("block_min", c.block_min, "block_min >= 40");
-  if (!(c.block_max >= c.block_min)) return Fmt("block_max", c.block_max, "block_max >= block_min");
-  if (!(c.block_max <= 500.0)) return Fmt("block_max", c.block_max, "block_max <= 500");
+  if (c.blocks_x < 2) return base::Violation("blocks_x", c.blocks_x, "blocks_x >= 2");
+  if (c.blocks_y < 2) return base::Violation("blocks_y", c.blocks_y, "blocks_y >= 2");
+  if (c.blocks_x > 40) return base::Violation("blocks_x", c.blocks_x, "blocks_x <= 40");
+  if (c.blocks_y > 40) return base::Violation("blocks_y", c.blocks_y, "blocks_y <= 40");
+  if (!(c.block_min >= 40.0)) return base::Violation("block_min", c.block_min, "block_min >= 40");
+  if (!(c.block_max >= c.block_min))
+    return base::Violation("block_max", c.block_max, "block_max >= block_min");
+  if (!(c.block_max <= 500.0)) return base::Violation("block_max", c.block_max, "block_max <= 500");
   if (!(c.intersection_jitter >= 0.0 && c.intersection_jitter <= 0.05 * c.block_min)) {
-    return Fmt("intersection_jitter", c.intersection_jitter,
-               "0 <= intersection_jitter <= 0.05 * block_min");
+    return base::Violation("intersection_jitter", c.intersection_jitter,
+                           "0 <= intersection_jitter <= 0.05 * block_min");
   }
   if (c.avenue_lanes < 1 || c.avenue_lanes > 8) {
-    return Fmt("avenue_lanes", c.avenue_lanes, "1 <= avenue_lanes <= 8");
+    return base::Violation("avenue_lanes", c.avenue_lanes, "1 <= avenue_lanes <= 8");
   }
   if (c.street_lanes < 1 || c.street_lanes > 8) {
-    return Fmt("street_lanes", c.street_lanes, "1 <= street_lanes <= 8");
+    return base::Violation("street_lanes", c.street_lanes, "1 <= street_lanes <= 8");
   }
   if (!(c.avenue_lane_width >= 2.0 && c.avenue_lane_width <= 5.0)) {
-    return Fmt("avenue_lane_width", c.avenue_lane_width, "2 <= avenue_lane_width <= 5");
+    return base::Violation("avenue_lane_width", c.avenue_lane_width, "2 <= avenue_lane_width <= 5");
   }
   if (!(c.street_lane_width >= 2.0 && c.street_lane_width <= 5.0)) {
-    return Fmt("street_lane_width", c.street_lane_width, "2 <= street_lane_width <= 5");
+    return base::Violation("street_lane_width", c.street_lane_width, "2 <= street_lane_width <= 5");
   }
-  if (!(c.sidewalk_min >= 0.0)) return Fmt("sidewalk_min", c.sidewalk_min, "sidewalk_min >= 0");
+  if (!(c.sidewalk_min >= 0.0))
+    return base::Violation("sidewalk_min", c.sidewalk_min, "sidewalk_min >= 0");
   if (!(c.sidewalk_max >= c.sidewalk_min && c.sidewalk_max <= 10.0)) {
-    return Fmt("sidewalk_max", c.sidewalk_max, "sidewalk_min <= sidewalk_max <= 10");
+    return base::Violation("sidewalk_max", c.sidewalk_max, "sidewalk_min <= sidewalk_max <= 10");
   }
-  if (!(c.kerb_min >= 0.0)) return Fmt("kerb_min", c.kerb_min, "kerb_min >= 0");
+  if (!(c.kerb_min >= 0.0)) return base::Violation("kerb_min", c.kerb_min, "kerb_min >= 0");
   if (!(c.kerb_max >= c.kerb_min && c.kerb_max <= 0.5)) {
-    return Fmt("kerb_max", c.kerb_max, "kerb_min <= kerb_max <= 0.5");
+    return base::Violation("kerb_max", c.kerb_max, "kerb_min <= kerb_max <= 0.5");
   }
   if (!(c.crossing_width > 0.0))
-    return Fmt("crossing_width", c.crossing_width, "crossing_width > 0");
+    return base::Violation("crossing_width", c.crossing_width, "crossing_width > 0");
   if (!(c.crossing_setback >= 0.0)) {
-    return Fmt("crossing_setback", c.crossing_setback, "crossing_setback >= 0");
+    return base::Violation("crossing_setback", c.crossing_setback, "crossing_setback >= 0");
   }
-  if (!(c.height_min > 0.0)) return Fmt("height_min", c.height_min, "height_min > 0");
+  if (!(c.height_min > 0.0)) return base::Violation("height_min", c.height_min, "height_min > 0");
   if (!(c.height_max >= c.height_min)) {
-    return Fmt("height_max", c.height_max, "height_max >= height_min");
+    return base::Violation("height_max", c.height_max, "height_max >= height_min");
   }
   if (!(c.tower_share >= 0.0 && c.tower_share <= 1.0)) {
-    return Fmt("tower_share", c.tower_share, "0 <= tower_share <= 1");
+    return base::Violation("tower_share", c.tower_share, "0 <= tower_share <= 1");
   }
   if (!(c.tower_height_max >= c.height_max)) {
-    return Fmt("tower_height_max", c.tower_height_max, "tower_height_max >= height_max");
+    return base::Violation("tower_height_max", c.tower_height_max,
+                           "tower_height_max >= height_max");
   }
   if (!(c.setback_max >= 0.0 && c.setback_max <= 10.0)) {
-    return Fmt("setback_max", c.setback_max, "0 <= setback_max <= 10");
+    return base::Violation("setback_max", c.setback_max, "0 <= setback_max <= 10");
   }
-  if (!(c.lot_min >= 8.0)) return Fmt("lot_min", c.lot_min, "lot_min >= 8");
-  if (!(c.lot_max >= 2.0 * c.lot_min)) return Fmt("lot_max", c.lot_max, "lot_max >= 2 * lot_min");
+  if (!(c.lot_min >= 8.0)) return base::Violation("lot_min", c.lot_min, "lot_min >= 8");
+  if (!(c.lot_max >= 2.0 * c.lot_min))
+    return base::Violation("lot_max", c.lot_max, "lot_max >= 2 * lot_min");
   if (!(c.alley_share >= 0.0 && c.alley_share <= 1.0)) {
-    return Fmt("alley_share", c.alley_share, "0 <= alley_share <= 1");
+    return base::Violation("alley_share", c.alley_share, "0 <= alley_share <= 1");
   }
   if (!(c.alley_width_max >= 3.0)) {
-    return Fmt("alley_width_max", c.alley_width_max, "alley_width_max >= 3");
+    return base::Violation("alley_width_max", c.alley_width_max, "alley_width_max >= 3");
   }
   if (!(c.courtyard_block_share >= 0.0 && c.courtyard_block_share <= 1.0)) {
-    return Fmt("courtyard_block_share", c.courtyard_block_share, "0 <= courtyard_block_share <= 1");
+    return base::Violation("courtyard_block_share", c.courtyard_block_share,
+                           "0 <= courtyard_block_share <= 1");
   }
-  if (c.squares < 0 || c.squares > 2) return Fmt("squares", c.squares, "0 <= squares <= 2");
-  if (!(c.edge_depth >= 0.0)) return Fmt("edge_depth", c.edge_depth, "edge_depth >= 0");
-  if (!(c.margin >= 0.0)) return Fmt("margin", c.margin, "margin >= 0");
+  if (c.squares < 0 || c.squares > 2)
+    return base::Violation("squares", c.squares, "0 <= squares <= 2");
+  if (!(c.edge_depth >= 0.0)) return base::Violation("edge_depth", c.edge_depth, "edge_depth >= 0");
+  if (!(c.margin >= 0.0)) return base::Violation("margin", c.margin, "margin >= 0");
   if (!(c.latitude >= -85.0 && c.latitude <= 85.0)) {
-    return Fmt("latitude", c.latitude, "-85 <= latitude <= 85");
+    return base::Violation("latitude", c.latitude, "-85 <= latitude <= 85");
   }
   if (!(c.longitude >= -180.0 && c.longitude <= 180.0)) {
-    return Fmt("longitude", c.longitude, "-180 <= longitude <= 180");
+    return base::Violation("longitude", c.longitude, "-180 <= longitude <= 180");
   }
   return "";
 }

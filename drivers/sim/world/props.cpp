@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/violation.hpp"
 #include "sim/world/geometry2d.hpp"
 #include "sim/world/random.hpp"
 
@@ -532,12 +533,6 @@ class Placer {
   uint32_t next_id_ = 1;
 };
 
-std::string Fmt(const char* field, double v, const char* constraint) {
-  std::ostringstream s;
-  s << field << " = " << v << ". Violated constraint: " << constraint;
-  return s.str();
-}
-
 }  // namespace
 
 std::vector<Eigen::Vector2d> PropFootprint(const Prop& p) {
@@ -558,15 +553,11 @@ std::string Validate(const PropConfig& c) {
   auto range = [](const char* lo_name, double lo, const char* hi_name, double hi,
                   double floor) -> std::string {
     if (!(lo >= floor)) {
-      std::ostringstream s;
-      s << lo_name << " = " << lo << ". Violated constraint: " << lo_name << " >= " << floor;
-      return s.str();
+      std::ostringstream constraint;
+      constraint << lo_name << " >= " << floor;
+      return base::Violation(lo_name, lo, constraint.str());
     }
-    if (!(hi >= lo)) {
-      std::ostringstream s;
-      s << hi_name << " = " << hi << ". Violated constraint: " << hi_name << " >= " << lo_name;
-      return s.str();
-    }
+    if (!(hi >= lo)) return base::Violation(hi_name, hi, std::string(hi_name) + " >= " + lo_name);
     return "";
   };
   for (const std::string& e :
@@ -581,7 +572,7 @@ std::string Validate(const PropConfig& c) {
     if (!e.empty()) return e;
   }
   auto share = [](const char* name, double v) -> std::string {
-    return v >= 0.0 && v <= 1.0 ? "" : Fmt(name, v, "0 <= value <= 1");
+    return v >= 0.0 && v <= 1.0 ? "" : base::Violation(name, v, "0 <= value <= 1");
   };
   for (const std::string& e :
        {share("tree_gap_share", c.tree_gap_share), share("bench_share", c.bench_share),
@@ -589,29 +580,34 @@ std::string Validate(const PropConfig& c) {
     if (!e.empty()) return e;
   }
   if (!(c.tree_kerb_offset >= 0.0)) {
-    return Fmt("tree_kerb_offset", c.tree_kerb_offset, "tree_kerb_offset >= 0");
+    return base::Violation("tree_kerb_offset", c.tree_kerb_offset, "tree_kerb_offset >= 0");
   }
   if (!(c.pole_kerb_offset >= 0.0)) {
-    return Fmt("pole_kerb_offset", c.pole_kerb_offset, "pole_kerb_offset >= 0");
+    return base::Violation("pole_kerb_offset", c.pole_kerb_offset, "pole_kerb_offset >= 0");
   }
   if (c.square_bollards < 0 || c.square_bollards > 20) {
-    return Fmt("square_bollards", c.square_bollards, "0 <= square_bollards <= 20");
+    return base::Violation("square_bollards", c.square_bollards, "0 <= square_bollards <= 20");
   }
-  if (!(c.bench_spacing >= 3.0)) return Fmt("bench_spacing", c.bench_spacing, "bench_spacing >= 3");
+  if (!(c.bench_spacing >= 3.0))
+    return base::Violation("bench_spacing", c.bench_spacing, "bench_spacing >= 3");
   if (!(c.parked_car_kerb_gap >= 0.0)) {
-    return Fmt("parked_car_kerb_gap", c.parked_car_kerb_gap, "parked_car_kerb_gap >= 0");
+    return base::Violation("parked_car_kerb_gap", c.parked_car_kerb_gap,
+                           "parked_car_kerb_gap >= 0");
   }
   if (!(c.parked_car_clearance >= 0.0)) {
-    return Fmt("parked_car_clearance", c.parked_car_clearance, "parked_car_clearance >= 0");
+    return base::Violation("parked_car_clearance", c.parked_car_clearance,
+                           "parked_car_clearance >= 0");
   }
   if (!(c.park_tree_spacing >= 2.0)) {
-    return Fmt("park_tree_spacing", c.park_tree_spacing, "park_tree_spacing >= 2");
+    return base::Violation("park_tree_spacing", c.park_tree_spacing, "park_tree_spacing >= 2");
   }
   if (!(c.park_tree_density >= 0.0 && c.park_tree_density <= 0.1)) {
-    return Fmt("park_tree_density", c.park_tree_density, "0 <= park_tree_density <= 0.1");
+    return base::Violation("park_tree_density", c.park_tree_density,
+                           "0 <= park_tree_density <= 0.1");
   }
-  if (c.park_trees_max < 0) return Fmt("park_trees_max", c.park_trees_max, "park_trees_max >= 0");
-  if (!(c.min_gap >= 0.0)) return Fmt("min_gap", c.min_gap, "min_gap >= 0");
+  if (c.park_trees_max < 0)
+    return base::Violation("park_trees_max", c.park_trees_max, "park_trees_max >= 0");
+  if (!(c.min_gap >= 0.0)) return base::Violation("min_gap", c.min_gap, "min_gap >= 0");
   return "";
 }
 

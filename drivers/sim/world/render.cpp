@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "navgraph/base/violation.hpp"
+
 namespace navgraph::sim {
 namespace {
 
@@ -218,8 +220,8 @@ void RenderTopDown(const WorldDescription& world, const RenderOptions& options,
                    const std::string& png_path) {
   const double ppm = options.pixels_per_metre;
   if (!(ppm > 0.0)) {
-    throw std::invalid_argument("RenderTopDown: pixels_per_metre = " + std::to_string(ppm) +
-                                ". Violated constraint: pixels_per_metre > 0");
+    throw std::invalid_argument("RenderTopDown: " +
+                                base::Violation("pixels_per_metre", ppm, "pixels_per_metre > 0"));
   }
   const Vec extent = (world.max - world.min) * ppm;
   if (!(extent.x() >= 16.0 && extent.y() >= 16.0)) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "navgraph/base/violation.hpp"
 #include "sim/world/geometry2d.hpp"
 
 namespace navgraph::sim {
@@ -314,24 +315,20 @@ std::vector<Vec> RoundAndSample(const std::vector<PathPoint>& path, const RouteO
 }
 
 std::string CheckOptions(const RouteOptions& o) {
-  std::ostringstream s;
-  if (!(o.join_tolerance >= 0.0)) {
-    s << "join_tolerance = " << o.join_tolerance << ". Violated constraint: join_tolerance >= 0";
-  } else if (!(o.snap_distance > 0.0)) {
-    s << "snap_distance = " << o.snap_distance << ". Violated constraint: snap_distance > 0";
-  } else if (!(o.corner_radius >= o.min_radius)) {
-    s << "corner_radius = " << o.corner_radius
-      << ". Violated constraint: corner_radius >= min_radius";
-  } else if (!(o.min_radius > 0.0)) {
-    s << "min_radius = " << o.min_radius << ". Violated constraint: min_radius > 0";
-  } else if (!(o.uturn_radius > 0.0)) {
-    s << "uturn_radius = " << o.uturn_radius << ". Violated constraint: uturn_radius > 0";
-  } else if (!(o.spacing > 0.0 && o.spacing <= 10.0)) {
-    s << "spacing = " << o.spacing << ". Violated constraint: 0 < spacing <= 10";
-  } else if (std::isinf(o.lateral_offset)) {
-    s << "lateral_offset = " << o.lateral_offset << ". Violated constraint: finite or NaN";
-  }
-  return s.str();
+  using base::Violation;
+  if (!(o.join_tolerance >= 0.0))
+    return Violation("join_tolerance", o.join_tolerance, "join_tolerance >= 0");
+  if (!(o.snap_distance > 0.0))
+    return Violation("snap_distance", o.snap_distance, "snap_distance > 0");
+  if (!(o.corner_radius >= o.min_radius))
+    return Violation("corner_radius", o.corner_radius, "corner_radius >= min_radius");
+  if (!(o.min_radius > 0.0)) return Violation("min_radius", o.min_radius, "min_radius > 0");
+  if (!(o.uturn_radius > 0.0)) return Violation("uturn_radius", o.uturn_radius, "uturn_radius > 0");
+  if (!(o.spacing > 0.0 && o.spacing <= 10.0))
+    return Violation("spacing", o.spacing, "0 < spacing <= 10");
+  if (std::isinf(o.lateral_offset))
+    return Violation("lateral_offset", o.lateral_offset, "finite or NaN");
+  return "";
 }
 
 }  // namespace
@@ -424,9 +421,9 @@ std::vector<Eigen::Vector2d> StreetRoute(const WorldDescription& world,
 
 std::vector<Eigen::Vector2d> DefaultCityRoute(const WorldDescription& city, double target_length) {
   if (!(target_length > 0.0)) {
-    throw std::invalid_argument(
-        "DefaultCityRoute: target_length = " + std::to_string(target_length) +
-        ". Violated constraint: target_length > 0");
+    throw std::invalid_argument("DefaultCityRoute: " + base::Violation("target_length",
+                                                                       target_length,
+                                                                       "target_length > 0"));
   }
   const RouteOptions options;
   Graph g = BuildNodes(city, options.join_tolerance);

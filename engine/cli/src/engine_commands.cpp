@@ -13,6 +13,7 @@
 #include <memory>
 #include <thread>
 
+#include "navgraph/base/atomic_file.hpp"
 #include "navgraph/cli/command.hpp"
 #include "navgraph/engine/graph_spec.hpp"
 #include "navgraph/engine/registry.hpp"
@@ -248,14 +249,8 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
     try {
       const fs::path dir = fs::path(out) / "profile";
       fs::create_directories(dir);
-      {
-        const fs::path tmp = dir / "stats.json.tmp";
-        std::ofstream stats(tmp);
-        stats << report.stats.ToJson();
-        stats.close();
-        if (!stats) throw std::runtime_error("cannot write " + (dir / "stats.json").string());
-        fs::rename(tmp, dir / "stats.json");
-      }
+      if (const auto failure = base::WriteFileAtomically(dir / "stats.json", report.stats.ToJson()))
+        throw std::runtime_error((dir / "stats.json").string() + ": " + failure->message());
       runtime.WriteTrace(dir / "trace.json");
       if (!args.quiet)
         std::cerr << "profile: " << (dir / "stats.json").string() << ", "

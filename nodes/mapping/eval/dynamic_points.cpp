@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -141,18 +141,19 @@ std::vector<ActorSample> ReadActorsCsv(const std::filesystem::path& path) {
 std::string Validate(const DynamicPointsConfig& c) {
   std::ostringstream out;
   if (!(c.margin >= 0.f && std::isfinite(c.margin)))
-    AddViolation(out, "margin", c.margin, "0 <= margin");
+    base::AddViolation(out, "margin", c.margin, "0 <= margin");
   if (!(c.min_surface_distance >= 0.f))
-    AddViolation(out, "min_surface_distance", c.min_surface_distance, "0 <= min_surface_distance");
+    base::AddViolation(out, "min_surface_distance", c.min_surface_distance,
+                       "0 <= min_surface_distance");
   if (!(c.pedestrian_depth >= 0.f && std::isfinite(c.pedestrian_depth)))
-    AddViolation(out, "pedestrian_depth", c.pedestrian_depth, "0 <= pedestrian_depth");
+    base::AddViolation(out, "pedestrian_depth", c.pedestrian_depth, "0 <= pedestrian_depth");
   if (!(c.car_length_ratio >= 1.f && std::isfinite(c.car_length_ratio)))
-    AddViolation(out, "car_length_ratio", c.car_length_ratio, "1 <= car_length_ratio");
-  if (!(c.cell > 0.f && std::isfinite(c.cell))) AddViolation(out, "cell", c.cell, "0 < cell");
+    base::AddViolation(out, "car_length_ratio", c.car_length_ratio, "1 <= car_length_ratio");
+  if (!(c.cell > 0.f && std::isfinite(c.cell))) base::AddViolation(out, "cell", c.cell, "0 < cell");
   if (!(c.merge_distance >= 0.f))
-    AddViolation(out, "merge_distance", c.merge_distance, "0 <= merge_distance");
+    base::AddViolation(out, "merge_distance", c.merge_distance, "0 <= merge_distance");
   if (!(c.merge_heading >= 0.f))
-    AddViolation(out, "merge_heading", c.merge_heading, "0 <= merge_heading");
+    base::AddViolation(out, "merge_heading", c.merge_heading, "0 <= merge_heading");
   return out.str();
 }
 

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 #include "navgraph/msgs/messages.hpp"
 
 namespace navgraph::mapping {
@@ -195,11 +195,12 @@ void SurfaceDistance::Query(std::span<const Eigen::Vector3f> points, float max_d
 std::string Validate(const SurfaceEvalConfig& c) {
   std::ostringstream out;
   if (!(c.off_surface_distance > 0.f && std::isfinite(c.off_surface_distance)))
-    AddViolation(out, "off_surface_distance", c.off_surface_distance, "0 < off_surface_distance");
+    base::AddViolation(out, "off_surface_distance", c.off_surface_distance,
+                       "0 < off_surface_distance");
   for (size_t i = 0; i < c.within.size(); ++i)
     if (!(c.within[i] >= 0.f && c.within[i] <= c.off_surface_distance))
-      AddViolation(out, "within[" + std::to_string(i) + "]", c.within[i],
-                   "0 <= within <= off_surface_distance");
+      base::AddViolation(out, "within[" + std::to_string(i) + "]", c.within[i],
+                         "0 <= within <= off_surface_distance");
   return out.str();
 }
 

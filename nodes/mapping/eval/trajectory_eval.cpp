@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "common/violation.hpp"
+#include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -53,19 +53,20 @@ std::optional<Alignment> ParseAlignment(const std::string& name) {
 std::string Validate(const TrajectoryEvalConfig& c) {
   std::ostringstream out;
   if (!(c.max_time_difference >= 0.0 && std::isfinite(c.max_time_difference)))
-    AddViolation(out, "max_time_difference", c.max_time_difference, "0 <= max_time_difference");
+    base::AddViolation(out, "max_time_difference", c.max_time_difference,
+                       "0 <= max_time_difference");
   if (!(c.max_interpolation_gap > 0.0 && std::isfinite(c.max_interpolation_gap)))
-    AddViolation(out, "max_interpolation_gap", c.max_interpolation_gap,
-                 "0 < max_interpolation_gap");
+    base::AddViolation(out, "max_interpolation_gap", c.max_interpolation_gap,
+                       "0 < max_interpolation_gap");
   for (size_t i = 0; i < c.rpe_distances.size(); ++i)
     if (!(c.rpe_distances[i] > 0.0 && std::isfinite(c.rpe_distances[i])))
-      AddViolation(out, ("rpe_distances[" + std::to_string(i) + "]").c_str(), c.rpe_distances[i],
-                   "0 < distance");
-  if (c.rpe_step < 1) AddViolation(out, "rpe_step", c.rpe_step, "1 <= rpe_step");
+      base::AddViolation(out, ("rpe_distances[" + std::to_string(i) + "]").c_str(),
+                         c.rpe_distances[i], "0 < distance");
+  if (c.rpe_step < 1) base::AddViolation(out, "rpe_step", c.rpe_step, "1 <= rpe_step");
   for (size_t i = 1; i < c.run_starts_ns.size(); ++i)
     if (c.run_starts_ns[i] <= c.run_starts_ns[i - 1])
-      AddViolation(out, ("run_starts_ns[" + std::to_string(i) + "]").c_str(), c.run_starts_ns[i],
-                   "run_starts_ns increasing");
+      base::AddViolation(out, ("run_starts_ns[" + std::to_string(i) + "]").c_str(),
+                         c.run_starts_ns[i], "run_starts_ns increasing");
   return out.str();
 }
 

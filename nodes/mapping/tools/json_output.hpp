@@ -6,9 +6,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "navgraph/base/atomic_file.hpp"
 
 namespace navgraph::cli {
 
@@ -24,19 +25,10 @@ inline nlohmann::json PoseJson(const Eigen::Isometry3d& t) {
           {"yaw_deg", YawDegrees(t)}};
 }
 
-// Writes "<path>.tmp" and renames it over path, so a reader never sees half a report.
+// Writes the report whole (base::WriteFileAtomically), so a reader never sees half of it.
 // Returns false (and leaves no temporary) when it cannot.
 inline bool WriteJsonFile(const std::filesystem::path& path, const nlohmann::json& j) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  std::ofstream out(tmp);
-  out << j.dump(2) << '\n';
-  out.close();
-  std::error_code ec;
-  if (!out || (std::filesystem::rename(tmp, path, ec), ec)) {
-    std::filesystem::remove(tmp, ec);
-    return false;
-  }
-  return true;
+  return !base::WriteFileAtomically(path, j.dump(2) + '\n');
 }
 
 }  // namespace navgraph::cli

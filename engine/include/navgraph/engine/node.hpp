@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "navgraph/msgs/messages.hpp"
+#include "navgraph/msgs/message_types.hpp"
 
 namespace navgraph::engine {
 
@@ -21,25 +21,8 @@ struct MessageType {
   std::string_view name;
 };
 
-template <class T>
-struct MessageTraits;  // specialise with `static constexpr std::string_view kName`
-
-#define NAVGRAPH_MESSAGE_TYPE(T, NAME)              \
-  template <>                                       \
-  struct MessageTraits<T> {                         \
-    static constexpr std::string_view kName = NAME; \
-  }
-
-NAVGRAPH_MESSAGE_TYPE(msgs::PointCloud, "PointCloud");
-NAVGRAPH_MESSAGE_TYPE(msgs::RawPacket, "RawPacket");
-NAVGRAPH_MESSAGE_TYPE(msgs::Imu, "Imu");
-NAVGRAPH_MESSAGE_TYPE(msgs::WheelOdometry, "WheelOdometry");
-NAVGRAPH_MESSAGE_TYPE(msgs::GnssFix, "GnssFix");
-NAVGRAPH_MESSAGE_TYPE(msgs::PoseStamped, "PoseStamped");
-NAVGRAPH_MESSAGE_TYPE(msgs::Path, "Path");
-NAVGRAPH_MESSAGE_TYPE(msgs::Detections, "Detections");
-NAVGRAPH_MESSAGE_TYPE(msgs::Grid2D, "Grid2D");
-NAVGRAPH_MESSAGE_TYPE(msgs::PointLabels, "PointLabels");
+// The message types and their names (navgraph/msgs/message_types.hpp).
+using msgs::MessageTraits;
 
 template <class T>
 const MessageType& TypeOf() {
