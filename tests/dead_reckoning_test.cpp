@@ -18,7 +18,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 TEST(DeadReckoningTest, StraightLine) {
-  DeadReckoner dr(0.5, Pose2D{1.0, 2.0, kPi / 4});
+  DeadReckoner dr(0.5, Pose2{1.0, 2.0, kPi / 4});
   for (int i = 0; i <= 100; ++i) dr.Add(i * 10'000'000LL, 1.0, 1.0);  // 1 s at 1 m/s
   EXPECT_NEAR(dr.pose().x, 1.0 + std::cos(kPi / 4), 1e-12);
   EXPECT_NEAR(dr.pose().y, 2.0 + std::sin(kPi / 4), 1e-12);
@@ -33,7 +33,7 @@ TEST(DeadReckoningTest, CircleOfKnownRadiusFromWheelSpeeds) {
   const double b = 0.5;
   const double radius = b / 2 * (1.1 + 0.9) / (1.1 - 0.9);
   const double period = 2 * kPi * radius / 1.0;
-  Pose2D p;
+  Pose2 p;
   const int steps = 37;  // deliberately coarse and odd
   for (int i = 0; i < steps; ++i) p = Propagate(p, 0.9, 1.1, b, period / 2 / steps);
   EXPECT_NEAR(p.x, 0.0, 1e-9);
@@ -49,7 +49,7 @@ TEST(DeadReckoningTest, GyroYawRateOverridesTheWheels) {
   // Wheels say straight (slip on one side would say otherwise); the gyro turns the
   // robot right on a circle of radius v/|w| = 2 m: after a quarter turn (pi/2 / 0.5 s)
   // at (2, -2).
-  Pose2D p;
+  Pose2 p;
   for (int i = 0; i < 10; ++i) p = Propagate(p, 1.0, 1.0, 0.5, kPi / 2 / 0.5 / 10, -0.5);
   EXPECT_NEAR(p.x, 2.0, 1e-9);
   EXPECT_NEAR(p.y, -2.0, 1e-9);

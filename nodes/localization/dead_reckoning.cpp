@@ -6,12 +6,12 @@
 #include "navgraph/base/angle.hpp"
 
 namespace navgraph::localization {
-Pose2D Propagate(const Pose2D& pose, double v_left, double v_right, double track_width, double dt,
-                 std::optional<double> yaw_rate) {
+Pose2 Propagate(const Pose2& pose, double v_left, double v_right, double track_width, double dt,
+                std::optional<double> yaw_rate) {
   const double v = 0.5 * (v_left + v_right);
   const double w = yaw_rate ? *yaw_rate : (v_right - v_left) / track_width;
   const double dtheta = w * dt;
-  Pose2D next;
+  Pose2 next;
   if (std::abs(dtheta) < 1e-9) {
     // Straight (the arc formula's limit): along the mean heading.
     const double heading = pose.theta + 0.5 * dtheta;

@@ -15,34 +15,33 @@
 #include <cstdint>
 #include <optional>
 
+#include "navgraph/base/se2.hpp"
+
 namespace navgraph::localization {
 
-struct Pose2D {
-  double x = 0;      // [m]
-  double y = 0;      // [m]
-  double theta = 0;  // heading [rad], counter-clockwise from x, wrapped to (-pi, pi]
-};
+// The dead-reckoned pose; its heading is kept wrapped to (-pi, pi].
+using Pose2 = base::Pose2;
 
 // One step; dt >= 0 [s], speeds [m/s], yaw_rate [rad/s], track_width > 0 [m].
-Pose2D Propagate(const Pose2D& pose, double v_left, double v_right, double track_width, double dt,
-                 std::optional<double> yaw_rate = std::nullopt);
+Pose2 Propagate(const Pose2& pose, double v_left, double v_right, double track_width, double dt,
+                std::optional<double> yaw_rate = std::nullopt);
 
 // Integrates a stream of wheel samples, each carrying the mean speeds over the interval
 // that ends at its stamp (as WheelDecoder produces them). Thread-compatible.
 class DeadReckoner {
  public:
-  explicit DeadReckoner(double track_width, Pose2D start = {})
+  explicit DeadReckoner(double track_width, Pose2 start = {})
       : track_width_(track_width), pose_(start) {}
   // The first sample only sets the time origin. A stamp not after the previous one
   // is ignored (returns false).
   bool Add(int64_t stamp_ns, double v_left, double v_right,
            std::optional<double> yaw_rate = std::nullopt);
-  const Pose2D& pose() const { return pose_; }
+  const Pose2& pose() const { return pose_; }
   double distance() const { return distance_; }  // path length travelled [m]
 
  private:
   double track_width_;
-  Pose2D pose_;
+  Pose2 pose_;
   std::optional<int64_t> last_stamp_ns_;
   double distance_ = 0;
 };

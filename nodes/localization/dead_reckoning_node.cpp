@@ -51,7 +51,7 @@ class DeadReckoningNode : public engine::Node {
       return;  // a stamp not after the previous one: nothing new
     }
     emitted_ = true;
-    const Pose2D& p = reckoner_.pose();
+    const Pose2& p = reckoner_.pose();
     auto out = std::make_shared<msgs::PoseStamped>();
     out->header = odom->header;
     out->header.frame_id = config_.frame_id;

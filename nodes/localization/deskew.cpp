@@ -4,25 +4,15 @@
 #include <cmath>
 #include <sstream>
 
+#include "navgraph/base/se2.hpp"
 #include "navgraph/base/violation.hpp"
 
 namespace navgraph::localization {
 namespace {
 
-struct Pose2 {
-  double x = 0, y = 0, yaw = 0;
-};
-
-// a * b
-Pose2 Compose(const Pose2& a, const Pose2& b) {
-  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, a.yaw + b.yaw};
-}
-
-Pose2 Inverse(const Pose2& a) {
-  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return {-(c * a.x + s * a.y), s * a.x - c * a.y, -a.yaw};
-}
+using base::Compose;
+using base::Inverse;
+using base::Pose2;
 
 // Base pose after dt of constant speed and yaw rate, from the identity: an arc.
 Pose2 Arc(const PlanarMotion& m, double dt) {
@@ -78,8 +68,8 @@ DeskewResult Deskew(const DeskewConfig& config, const PlanarMotion& motion,
     if (!(std::abs(p.time - last_time) <= kTimeQuantum)) {
       last_time = p.time;
       t = Compose(Compose(mount_inv, Arc(motion, p.time - t_ref)), mount);
-      c = std::cos(t.yaw);
-      s = std::sin(t.yaw);
+      c = std::cos(t.theta);
+      s = std::sin(t.theta);
     }
     const double x = t.x + c * p.x - s * p.y;
     const double y = t.y + s * p.x + c * p.y;

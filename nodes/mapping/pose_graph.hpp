@@ -18,14 +18,12 @@
 #include <unordered_map>
 #include <vector>
 
+#include "navgraph/base/se2.hpp"
+
 namespace navgraph::mapping {
 
 // A pose in SE(2): position [m] and heading [rad].
-struct Pose2 {
-  double x = 0.0;
-  double y = 0.0;
-  double theta = 0.0;
-};
+using Pose2 = base::Pose2;
 
 // The robust kernel of one edge (g2o's definitions, on s = eᵀΩe):
 // Huber ρ(s) = s for s ≤ δ², 2δ√s − δ² beyond; Cauchy ρ(s) = δ²·log(1 + s/δ²).

@@ -4,6 +4,7 @@
 #include <memory>
 #include <mutex>
 
+#include "navgraph/base/object_pool.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "perception/ground_removal.hpp"
 #include "perception/register.hpp"
@@ -46,9 +47,9 @@ class GroundRemovalNode : public engine::Node {
 
   void Process(engine::ProcessContext& ctx) override {
     const auto cloud = ctx.Input<msgs::PointCloud>(0);
-    std::unique_ptr<GroundRemover> remover = Borrow();
-    const GroundRemovalResult result = remover->Remove(cloud->points);
-    Return(std::move(remover));
+    const GroundRemovalResult result =
+        pool_.Borrow([&] { return std::make_unique<GroundRemover>(config_); })
+            ->Remove(cloud->points);
     auto pick = [&](const std::vector<uint32_t>& indices) {
       auto out = std::make_shared<msgs::PointCloud>();
       out->header = cloud->header;
@@ -61,25 +62,8 @@ class GroundRemovalNode : public engine::Node {
   }
 
  private:
-  std::unique_ptr<GroundRemover> Borrow() {
-    {
-      std::lock_guard lock(mu_);
-      if (!pool_.empty()) {
-        auto r = std::move(pool_.back());
-        pool_.pop_back();
-        return r;
-      }
-    }
-    return std::make_unique<GroundRemover>(config_);
-  }
-  void Return(std::unique_ptr<GroundRemover> r) {
-    std::lock_guard lock(mu_);
-    pool_.push_back(std::move(r));
-  }
-
   GroundRemovalConfig config_;
-  std::mutex mu_;
-  std::vector<std::unique_ptr<GroundRemover>> pool_;
+  base::ObjectPool<GroundRemover> pool_;
 };
 
 }  // namespace

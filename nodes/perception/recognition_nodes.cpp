@@ -17,6 +17,7 @@
 #include <mutex>
 #include <vector>
 
+#include "navgraph/base/object_pool.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/msgs/eigen.hpp"
 #include "perception/cluster_split.hpp"
@@ -37,33 +38,6 @@ using engine::Between;
 
 constexpr uint16_t kPedestrian = static_cast<uint16_t>(msgs::PointLabel::kPedestrian);
 constexpr uint16_t kObstacle = static_cast<uint16_t>(msgs::PointLabel::kObstacle);
-
-// A pool of per-call workers (the algorithm objects keep buffers and are not shared
-// between concurrent calls): a stream allocates one per worker thread, once.
-template <class T>
-class Pool {
- public:
-  template <class Make>
-  std::unique_ptr<T> Borrow(Make make) {
-    {
-      std::lock_guard lock(mu_);
-      if (!free_.empty()) {
-        auto t = std::move(free_.back());
-        free_.pop_back();
-        return t;
-      }
-    }
-    return make();
-  }
-  void Return(std::unique_ptr<T> t) {
-    std::lock_guard lock(mu_);
-    free_.push_back(std::move(t));
-  }
-
- private:
-  std::mutex mu_;
-  std::vector<std::unique_ptr<T>> free_;
-};
 
 msgs::Detection ClusterDetection(std::span<const msgs::Point> points,
                                  std::span<const uint32_t> cluster, uint32_t id) {
@@ -121,13 +95,12 @@ class ClusterNode : public engine::Node {
     for (size_t k = 0; k < clusters->size(); ++k) {
       out->detections.push_back(ClusterDetection(cloud->points, (*clusters)[k], uint32_t(k)));
     }
-    pool_.Return(std::move(w));
     ctx.Emit(0, std::move(out));
   }
 
  private:
   ClusterNodeConfig config_;
-  Pool<ClusterWorker> pool_;
+  base::ObjectPool<ClusterWorker> pool_;
 };
 
 // ---- perception.svm ---------------------------------------------------------------
@@ -159,27 +132,27 @@ class SvmNode : public engine::Node {
       ctx.Emit(0, std::move(out));
       return;
     }
-    auto extractor =
-        pool_.Borrow([&] { return std::make_unique<HumanFeatureExtractor>(config_.features); });
     std::vector<float> features;
-    for (const msgs::Detection& d : clusters->detections) {
-      for (uint32_t i : d.point_indices) {
-        if (i >= cloud->points.size()) {
-          pool_.Return(std::move(extractor));
-          throw std::invalid_argument("cluster " + std::to_string(d.id) + " has point index " +
-                                      std::to_string(i) + " past the cloud's " +
-                                      std::to_string(cloud->points.size()) +
-                                      " points: the clusters are not of this cloud");
+    {
+      auto extractor =
+          pool_.Borrow([&] { return std::make_unique<HumanFeatureExtractor>(config_.features); });
+      for (const msgs::Detection& d : clusters->detections) {
+        for (uint32_t i : d.point_indices) {
+          if (i >= cloud->points.size()) {
+            throw std::invalid_argument("cluster " + std::to_string(d.id) + " has point index " +
+                                        std::to_string(i) + " past the cloud's " +
+                                        std::to_string(cloud->points.size()) +
+                                        " points: the clusters are not of this cloud");
+          }
         }
+        const ClusterShape shape = DescribeCluster(cloud->points, d.point_indices);
+        if (!IsCandidate(shape, config_.candidates)) continue;
+        out->detections.push_back(d);
+        features.resize(features.size() + kHumanFeatureDims);
+        extractor->Compute(cloud->points, d.point_indices,
+                           std::span<float>(features).last(kHumanFeatureDims));
       }
-      const ClusterShape shape = DescribeCluster(cloud->points, d.point_indices);
-      if (!IsCandidate(shape, config_.candidates)) continue;
-      out->detections.push_back(d);
-      features.resize(features.size() + kHumanFeatureDims);
-      extractor->Compute(cloud->points, d.point_indices,
-                         std::span<float>(features).last(kHumanFeatureDims));
-    }
-    pool_.Return(std::move(extractor));
+    }  // the extractor goes back to the pool
     const int n = static_cast<int>(out->detections.size());
     std::vector<double> probabilities(n);
     if (n > 0) classifier_.Score(features, n, {}, probabilities);
@@ -194,7 +167,7 @@ class SvmNode : public engine::Node {
  private:
   SvmNodeConfig config_;
   HumanClassifier classifier_;
-  Pool<HumanFeatureExtractor> pool_;
+  base::ObjectPool<HumanFeatureExtractor> pool_;
 };
 
 // ---- perception.tracker -----------------------------------------------------------

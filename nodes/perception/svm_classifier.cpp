@@ -15,6 +15,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
 #include "perception/curves.hpp"
 
@@ -27,31 +28,9 @@ constexpr const char* kScalingMethod = "standardize";
 // Samples scored per matrix product: bounds the scratch (kBlock x support vectors floats).
 constexpr int kBlock = 256;
 
-// SplitMix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators", OOPSLA
-// 2014). Ours rather than <random>'s distributions, whose output the standard leaves to the
-// library: a seed must give the same subsample and folds everywhere.
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t Next() {
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, n) up to a bias of n / 2^64.
-  std::size_t Below(std::size_t n) { return static_cast<std::size_t>(Next() % n); }
-
- private:
-  uint64_t state_;
-};
-
-template <typename T>
-void Shuffle(std::vector<T>& values, SplitMix64& rng) {  // Fisher–Yates
-  for (std::size_t i = values.size(); i > 1; --i) {
-    std::swap(values[i - 1], values[rng.Below(i)]);
-  }
-}
+// A seed must give the same subsample and folds everywhere: SplitMix64, not <random>'s
+// distributions (navgraph/base/random.hpp).
+using base::Shuffle;
 
 // Per-dimension standardisation x' = (x − offset) · scale, applied in float exactly as stored.
 struct Scaling {
@@ -272,7 +251,8 @@ Platt FitPlatt(std::span<const double> f, std::span<const int> labels) {
 }
 
 // Stratified subsample of at most max samples, ascending indices.
-std::vector<std::size_t> Subsample(const TrainingSet& set, std::size_t max, SplitMix64& rng) {
+std::vector<std::size_t> Subsample(const TrainingSet& set, std::size_t max,
+                                   base::SplitMix64Sequence& rng) {
   std::vector<std::size_t> by_class[2];
   for (std::size_t i = 0; i < set.size(); ++i) by_class[set.labels[i]].push_back(i);
   std::vector<std::size_t> used;
@@ -298,7 +278,7 @@ std::vector<std::size_t> Subsample(const TrainingSet& set, std::size_t max, Spli
 // the folds in a shuffled order; with groups, whole groups go, largest first, to the fold
 // that is emptiest relative to both class totals.
 std::vector<int> AssignFolds(const TrainingSet& set, std::span<const std::size_t> used, int folds,
-                             SplitMix64& rng, int* folds_used) {
+                             base::SplitMix64Sequence& rng, int* folds_used) {
   std::vector<int> fold(used.size(), 0);
   if (set.groups.empty()) {
     std::vector<std::size_t> by_class[2];
@@ -505,7 +485,7 @@ HumanClassifier HumanClassifier::Train(const TrainingSet& set, std::string layou
   }
   if (layout.empty()) throw std::invalid_argument("HumanClassifier::Train: the layout is empty");
 
-  SplitMix64 rng(config.seed);
+  base::SplitMix64Sequence rng(config.seed);
   const std::vector<std::size_t> used = Subsample(set, config.max_training_samples, rng);
   int folds = 0;
   const std::vector<int> fold = AssignFolds(set, used, config.folds, rng, &folds);

@@ -10,6 +10,7 @@
 
 #include "localization/dead_reckoning.hpp"
 #include "navgraph/base/angle.hpp"
+#include "navgraph/base/random.hpp"
 #include "nmea/decoder.hpp"
 #include "odometry/decoders.hpp"
 #include "sim/robot/robot.hpp"
@@ -46,7 +47,7 @@ const std::vector<Eigen::Vector2d> kLRoute = {{0, 0}, {30, 0}, {30, 20}, {10, 20
 
 struct WheelRun {
   std::vector<std::string> lines;
-  localization::Pose2D pose;  // dead-reckoned from the decoded wheel speeds
+  localization::Pose2 pose;  // dead-reckoned from the decoded wheel speeds
   double distance = 0;
   int64_t left_ticks = 0;  // decoded, unwrapped from the first value
   int64_t right_ticks = 0;
@@ -482,8 +483,8 @@ TEST(Sensors, ConfigsValidateWithNamedFields) {
 }
 
 TEST(Rng, UniformAndNormalAreSeededAndStandard) {
-  Rng a(42);
-  Rng b(42);
+  base::Rng a(42);
+  base::Rng b(42);
   double sum = 0;
   double sum2 = 0;
   const int n = 100000;
@@ -495,7 +496,7 @@ TEST(Rng, UniformAndNormalAreSeededAndStandard) {
   }
   EXPECT_NEAR(sum / n, 0.0, 0.02);
   EXPECT_NEAR(sum2 / n, 1.0, 0.02);
-  Rng u(1);
+  base::Rng u(1);
   for (int i = 0; i < 1000; ++i) {
     const double x = u.Uniform();
     EXPECT_GE(x, 0.0);

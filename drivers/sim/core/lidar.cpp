@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sim/world/random.hpp"
+#include "navgraph/base/random.hpp"
 #include "velodyne/hdl32e_encoder.hpp"
 
 namespace navgraph::sim {
@@ -32,7 +32,7 @@ class FiringNoise {
   }
 
  private:
-  static uint64_t Mix(uint64_t x) { return SplitMix64(x); }
+  static uint64_t Mix(uint64_t x) { return base::SplitMix64(x); }
   uint64_t key_;
 };
 constexpr int64_t kHourNs = int64_t{3600} * 1'000'000'000;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "navgraph/base/random.hpp"
 #include "navgraph/msgs/messages.hpp"
-#include "sim/crowd/random.hpp"
 
 namespace navgraph::sim::crowd_internal {
 namespace {
@@ -92,15 +92,15 @@ PedestrianBody SamplePedestrianBody(std::mt19937_64& rng) {
   PedestrianBody b;
   // Adult stature, men and women in equal shares (European adults: 1.76 ± 0.07 m,
   // 1.63 ± 0.065 m), clamped to 1.50–1.95 m.
-  const bool man = Chance(rng, 0.5);
-  b.height = std::clamp(Normal(rng, man ? 1.76 : 1.63, man ? 0.07 : 0.065), 1.50, 1.95);
+  const bool man = base::Chance(rng, 0.5);
+  b.height = std::clamp(base::Normal(rng, man ? 1.76 : 1.63, man ? 0.07 : 0.065), 1.50, 1.95);
   b.shoulder_width =
-      std::clamp(0.259 * b.height * Normal(rng, man ? 1.04 : 0.97, 0.05), 0.38, 0.55);
-  b.top = Chance(rng, 0.55) ? Material::kClothDark : Material::kClothLight;
-  b.bottom = Chance(rng, 0.7) ? Material::kClothDark : Material::kClothLight;
-  b.short_sleeves = Chance(rng, 0.3);
-  b.sway_phase = Uniform(rng, 0.0, kTwoPi);
-  b.sway_rate = Uniform(rng, 1.2, 2.2);  // 0.2–0.35 Hz postural sway
+      std::clamp(0.259 * b.height * base::Normal(rng, man ? 1.04 : 0.97, 0.05), 0.38, 0.55);
+  b.top = base::Chance(rng, 0.55) ? Material::kClothDark : Material::kClothLight;
+  b.bottom = base::Chance(rng, 0.7) ? Material::kClothDark : Material::kClothLight;
+  b.short_sleeves = base::Chance(rng, 0.3);
+  b.sway_phase = base::Uniform(rng, 0.0, kTwoPi);
+  b.sway_rate = base::Uniform(rng, 1.2, 2.2);  // 0.2–0.35 Hz postural sway
   return b;
 }
 
@@ -212,9 +212,9 @@ void AppendPedestrianParts(const PedestrianBody& body, const Gait& gait, const P
 
 CarBody SampleCarBody(std::mt19937_64& rng) {
   CarBody c;
-  c.length = Uniform(rng, 4.0, 4.9);
-  c.width = Uniform(rng, 1.7, 1.9);
-  c.height = Uniform(rng, 1.4, 1.65);
+  c.length = base::Uniform(rng, 4.0, 4.9);
+  c.width = base::Uniform(rng, 1.7, 1.9);
+  c.height = base::Uniform(rng, 1.4, 1.65);
   return c;
 }
 

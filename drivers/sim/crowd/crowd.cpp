@@ -9,21 +9,21 @@
 #include <stdexcept>
 
 #include "navgraph/base/angle.hpp"
+#include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
 #include "sim/crowd/body.hpp"
 #include "sim/crowd/geometry.hpp"
 #include "sim/crowd/network.hpp"
-#include "sim/crowd/random.hpp"
 
 namespace navgraph::sim {
 namespace {
 
+using base::Chance;
+using base::Index;
+using base::Uniform;
 using base::WrapAngle;
-using crowd_internal::Chance;
-using crowd_internal::Index;
 using crowd_internal::Link;
 using crowd_internal::PathSample;
-using crowd_internal::Uniform;
 using crowd_internal::Walkway;
 using Eigen::Vector2d;
 
@@ -202,8 +202,7 @@ struct Crowd::Impl {
     Mover m;
     m.mode = mode;
     m.speed = speed;
-    m.rng.seed(
-        crowd_internal::SplitMix64(config.seed ^ (0x5851f42d4c957f2dull * (movers.size() + 1))));
+    m.rng.seed(base::SplitMix64(config.seed ^ (0x5851f42d4c957f2dull * (movers.size() + 1))));
     return m;
   }
 

@@ -35,9 +35,9 @@
 #include <utility>
 #include <vector>
 
+#include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
 #include "sim/osm/geo.hpp"
-#include "sim/world/random.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -655,7 +655,7 @@ double DefaultLaneWidth(RoadKind kind) {
 double SeededHeight(const OsmConfig& config, uint64_t source_id) {
   const uint64_t span =
       static_cast<uint64_t>(std::max(0, config.max_seeded_levels - config.min_seeded_levels)) + 1;
-  const uint64_t h = SplitMix64(config.seed ^ SplitMix64(source_id));
+  const uint64_t h = base::SplitMix64(config.seed ^ base::SplitMix64(source_id));
   return static_cast<double>(config.min_seeded_levels + static_cast<int>(h % span)) *
          config.level_height;
 }

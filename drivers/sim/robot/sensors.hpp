@@ -8,9 +8,9 @@
 //   GnssSim          "$GNGGA,...*hh\r\n" "$GNRMC,...*hh\r\n"   NMEA 0183, drivers/nmea
 //
 // (docs/formats.md, "Line protocols"). Each returned line ends with "\r\n", as a board
-// or receiver sends it. Every error model is seeded (Rng, sim/world/random.hpp: the same numbers
-// for the same seed on every platform); the models and their parameters are documented at their
-// Config structs. SkyBlocked measures the share of the sky that buildings hide from the GNSS
+// or receiver sends it. Every error model is seeded (base::Rng, sim/world/random.hpp: the same
+// numbers for the same seed on every platform); the models and their parameters are documented at
+// their Config structs. SkyBlocked measures the share of the sky that buildings hide from the GNSS
 // antenna, the input of GnssSim's urban-canyon model.
 
 #include <Eigen/Core>
@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "navgraph/base/random.hpp"
 #include "sim/robot/robot.hpp"
-#include "sim/world/random.hpp"
 #include "sim/world/world.hpp"
 
 namespace navgraph::sim {
@@ -73,7 +73,7 @@ class WheelEncoderSim {
 
  private:
   Config config_;
-  Rng random_;
+  base::Rng random_;
   int64_t left_count_ = 0;
   int64_t right_count_ = 0;
   double left_fraction_ = 0.0;  // ticks not yet whole
@@ -110,7 +110,7 @@ class GyroSim {
 
  private:
   Config config_;
-  Rng random_;
+  base::Rng random_;
   double bias_ = 0.0;
   std::optional<int64_t> last_stamp_ns_;
 };
@@ -170,7 +170,7 @@ class GnssSim {
 
  private:
   Config config_;
-  Rng random_;
+  base::Rng random_;
   std::optional<int64_t> last_stamp_ns_;
   Eigen::Vector3d slow_ = Eigen::Vector3d::Zero();       // unit-variance Gauss–Markov e, n, u
   Eigen::Vector2d multipath_ = Eigen::Vector2d::Zero();  // unit-variance Gauss–Markov e, n

@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <utility>
 
+#include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
 #include "sim/world/geometry2d.hpp"
-#include "sim/world/random.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -70,7 +70,7 @@ class CityBuilder {
   Rect Interior(int i0, int i1, int j0, int j1, double extra) const;
 
   const CityConfig& c_;
-  Rng rng_;
+  base::Rng rng_;
   WorldDescription w_;
   std::vector<double> xs_, ys_;               // grid line positions before the jitter
   std::vector<std::vector<Vec>> p_;           // p_[i][j]: intersection of x-line i, y-line j

@@ -6,9 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
 #include "sim/world/geometry2d.hpp"
-#include "sim/world/random.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -526,7 +526,7 @@ class Placer {
 
   WorldDescription& w_;
   const PropConfig& c_;
-  Rng rng_;
+  base::Rng rng_;
   std::vector<Segment> segments_;
   GridIndex roads_index_, buildings_index_, props_index_;
   std::vector<Ring> footprints_;
