@@ -221,6 +221,14 @@ GroundPlane FitGroundPlane(const ObstacleGridConfig& config, std::vector<Eigen::
   return plane;
 }
 
+// Zeroes the counts of a result before Build fills it anew.
+void ResetCounts(ObstacleGridResult* r) {
+  r->points_used = r->points_invalid = r->points_outside = r->points_overhead = 0;
+  r->known_cells = r->obstacle_cells = 0;
+  r->height_cells = r->curvature_cells = r->material_cells = 0;
+  r->material_reference_cells = 0;
+}
+
 }  // namespace
 
 std::string Validate(const ObstacleGridConfig& config) {
@@ -424,93 +432,139 @@ void ObstacleGridBuilder::LearnReference(std::size_t samples) {
   }
 }
 
-void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGridResult* out) {
-  if (cloud.size() >= kNoCell) {
-    throw std::length_error("ObstacleGridBuilder::Build: more than 2^32 - 1 points");
-  }
-  const auto num_points = static_cast<uint32_t>(cloud.size());
-  const ObstacleGridConfig& cfg = config_;
-  const std::size_t num_cells = static_cast<std::size_t>(side_) * side_;
-  const float res = cfg.resolution;
-  const float h = cfg.half_size;
-  const float inv_res = 1.f / res;
-  const float side_f = static_cast<float>(side_);
-
-  // Empty the ground votes of the previous revolution (cheaper than clearing the grid).
-  for (const uint32_t c : touched_) raw_min_z_[c] = kInf;
-  touched_.clear();
-
-  ObstacleGridResult& r = *out;
-  r.points_used = r.points_invalid = r.points_outside = r.points_overhead = 0;
-  r.known_cells = r.obstacle_cells = 0;
-  r.height_cells = r.curvature_cells = r.material_cells = 0;
-  r.material_reference_cells = 0;
+// What the stages of one Build call share besides the builder's buffers: the grid's geometry,
+// the cues' shape and, once FitGround has run, the ground plane.
+struct ObstacleGridBuilder::Revolution {
+  Revolution(const ObstacleGridConfig& cfg, uint32_t cells_per_side)
+      : side(cells_per_side),
+        side_f(static_cast<float>(cells_per_side)),
+        res(cfg.resolution),
+        h(cfg.half_size),
+        inv_res(1.f / cfg.resolution),
+        min_range2(cfg.min_range * cfg.min_range),
+        shape(cfg.cue_free_probability, cfg.prior, cfg.cue_obstacle_probability) {}
 
   // The cell of a point from (fx, fy) = ((x, y) + half_size) / resolution, or kNoCell. The
   // comparisons are written so that NaN and infinite x and y fail them; fx >= 0, so the
   // conversion is the floor.
-  const float min_range2 = cfg.min_range * cfg.min_range;
-  auto cell_of = [&](const msgs::Point& p, float fx, float fy) {
+  uint32_t CellOf(const msgs::Point& p, float fx, float fy) const {
     const float range2 = p.x * p.x + p.y * p.y + p.z * p.z;
     if (fx >= 0.f && fx < side_f && fy >= 0.f && fy < side_f && range2 >= min_range2 &&
         std::isfinite(p.z) && std::isfinite(p.intensity)) {
-      return static_cast<uint32_t>(fy) * side_ + static_cast<uint32_t>(fx);
+      return static_cast<uint32_t>(fy) * side + static_cast<uint32_t>(fx);
     }
     return kNoCell;
-  };
+  }
 
-  // Pass 1, on every kGroundSampleStride-th point: each near cell's lowest point, the votes
-  // for the ground plane.
-  const float vote_reach = cfg.ground_max_radius + res;
+  Eigen::Vector2f Centre(uint32_t c) const {
+    return Eigen::Vector2f((static_cast<float>(c % side) + 0.5f) * res - h,
+                           (static_cast<float>(c / side) + 0.5f) * res - h);
+  }
+
+  uint32_t side;
+  float side_f;
+  float res;
+  float h;
+  float inv_res;
+  float min_range2;
+  CueShape shape;
+  GroundPlane ground;
+  std::array<float, 3> normal{0.f, 0.f, 1.f};  // the ground's unit normal, as in the result
+};
+
+// The summed moments of the points of a cell's (2 radius_cells + 1)^2 neighbourhood, each
+// cell's moments shifted from its centre to the centre of the cell in the middle.
+struct ObstacleGridBuilder::NeighbourhoodMoments {
+  double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+  double si = 0, sii = 0;
+};
+
+void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGridResult* out) {
+  if (cloud.size() >= kNoCell) {
+    throw std::length_error("ObstacleGridBuilder::Build: more than 2^32 - 1 points");
+  }
+  ObstacleGridResult& r = *out;
+  ResetCounts(&r);
+  Revolution rev(config_, side_);
+  CollectGroundVotes(cloud, rev);
+  FitGround(&rev, &r);
+  AccumulateMoments(cloud, rev, &r);
+  ListOccupiedCells(&r);
+  CorrectIncidence(rev);
+  ComputeHeightAndCurvatureCues(rev);
+  UpdateMaterialReference(rev, &r);
+  PrepareOutputs(&r);
+  FuseCues(rev, &r);
+}
+
+// Sec. 4.2, the ground plane the cues' heights are measured from: pass 1, on every
+// kGroundSampleStride-th point, the lowest point of each cell near the robot.
+void ObstacleGridBuilder::CollectGroundVotes(std::span<const msgs::Point> cloud,
+                                             const Revolution& rev) {
+  // Empty the ground votes of the previous revolution (cheaper than clearing the grid).
+  for (const uint32_t c : touched_) raw_min_z_[c] = kInf;
+  touched_.clear();
+  const auto num_points = static_cast<uint32_t>(cloud.size());
+  const float vote_reach = config_.ground_max_radius + rev.res;
   for (uint32_t i = 0; i < num_points; i += kGroundSampleStride) {
     const msgs::Point& p = cloud[i];
     if (!(std::abs(p.x) <= vote_reach && std::abs(p.y) <= vote_reach)) continue;
-    const uint32_t c = cell_of(p, (p.x + h) * inv_res, (p.y + h) * inv_res);
+    const uint32_t c = rev.CellOf(p, (p.x + rev.h) * rev.inv_res, (p.y + rev.h) * rev.inv_res);
     if (c == kNoCell) continue;
     if (raw_min_z_[c] == kInf) touched_.push_back(c);
     raw_min_z_[c] = std::min(raw_min_z_[c], p.z);
   }
+}
 
-  // The ground plane, from the lowest points of the cells near the robot.
-  auto centre = [&](uint32_t c) {
-    return Eigen::Vector2f((static_cast<float>(c % side_) + 0.5f) * res - h,
-                           (static_cast<float>(c / side_) + 0.5f) * res - h);
-  };
+// Sec. 4.2, the ground plane: fitted to the lowest points of the cells near the robot.
+void ObstacleGridBuilder::FitGround(Revolution* rev, ObstacleGridResult* r) {
+  const ObstacleGridConfig& cfg = config_;
   votes_.clear();
   const float g_lo2 = cfg.ground_min_radius * cfg.ground_min_radius;
   const float g_hi2 = cfg.ground_max_radius * cfg.ground_max_radius;
   for (const uint32_t c : touched_) {
-    const Eigen::Vector2f q = centre(c);
+    const Eigen::Vector2f q = rev->Centre(c);
     const float d2 = q.squaredNorm();
     if (d2 >= g_lo2 && d2 <= g_hi2) votes_.emplace_back(q.x(), q.y(), raw_min_z_[c]);
   }
-  const GroundPlane ground = FitGroundPlane(cfg, &votes_, &heights_);
-  r.ground_estimated = ground.estimated;
-  r.ground_z = ground.c;
-  r.ground_normal = {-ground.a * ground.inv_norm, -ground.b * ground.inv_norm, ground.inv_norm};
-  r.ground_tilt_deg = static_cast<float>(std::acos(ground.inv_norm) * kRadToDeg);
+  rev->ground = FitGroundPlane(cfg, &votes_, &heights_);
+  const GroundPlane& ground = rev->ground;
+  r->ground_estimated = ground.estimated;
+  r->ground_z = ground.c;
+  r->ground_normal = {-ground.a * ground.inv_norm, -ground.b * ground.inv_norm, ground.inv_norm};
+  r->ground_tilt_deg = static_cast<float>(std::acos(ground.inv_norm) * kRadToDeg);
+  rev->normal = r->ground_normal;
+}
 
+// Sec. 4.2, the per-cell statistics all three cues read: pass 2, the moments of each cell's
+// points below the overhead cut, relative to the cell's centre and the ground height under
+// the sensor (small numbers, so floats suffice).
+void ObstacleGridBuilder::AccumulateMoments(std::span<const msgs::Point> cloud,
+                                            const Revolution& rev, ObstacleGridResult* r) {
   // Empty the cells of the previous revolution here rather than first: the cells of
   // consecutive revolutions are mostly the same, and pass 2 then finds them in the cache.
   for (const uint32_t c : occupied_) cells_[c] = Cell{};
   occupied_.clear();
 
-  // Pass 2: per-cell moments of the points below the overhead cut, relative to the cell's
-  // centre and the ground height under the sensor (small numbers, so floats suffice).
+  const auto num_points = static_cast<uint32_t>(cloud.size());
+  const GroundPlane& ground = rev.ground;
+  const float res = rev.res;
+  const float h = rev.h;
+  const float inv_res = rev.inv_res;
   for (uint32_t i = 0; i < num_points; ++i) {
     const msgs::Point& p = cloud[i];
     const float fx = (p.x + h) * inv_res;
     const float fy = (p.y + h) * inv_res;
-    const uint32_t c = cell_of(p, fx, fy);
+    const uint32_t c = rev.CellOf(p, fx, fy);
     if (c == kNoCell) {
       const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
                           std::isfinite(p.intensity);
-      ++(finite ? r.points_outside : r.points_invalid);
+      ++(finite ? r->points_outside : r->points_invalid);
       continue;
     }
     const float above_plane = p.z - ground.a * p.x - ground.b * p.y;  // − ground.c: height
-    if (above_plane - ground.c > cfg.max_obstacle_height) {
-      ++r.points_overhead;
+    if (above_plane - ground.c > config_.max_obstacle_height) {
+      ++r->points_overhead;
       continue;
     }
     Cell& m = cells_[c];
@@ -537,45 +591,51 @@ void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGrid
     m.si += p.intensity;
     m.sii += p.intensity * p.intensity;
   }
-  // The occupied cells in row-major order (the bitmap is emptied on the way): the
-  // neighbourhoods of consecutive cells then share their cache lines. occupied_ holds
-  // capacity for every cell, so this allocates nothing and cannot throw.
+  r->points_used = num_points - r->points_invalid - r->points_outside - r->points_overhead;
+}
+
+// Sec. 4.2, the cells the cues are computed for: the occupied cells in row-major order (the
+// bitmap is emptied on the way), so that the neighbourhoods of consecutive cells share their
+// cache lines. occupied_ holds capacity for every cell, so this allocates nothing and cannot
+// throw.
+void ObstacleGridBuilder::ListOccupiedCells(ObstacleGridResult* r) {
   for (std::size_t w = 0; w < occupied_bits_.size(); ++w) {
     for (uint64_t bits = occupied_bits_[w]; bits != 0; bits &= bits - 1) {
       occupied_.push_back(static_cast<uint32_t>(w * 64 + std::countr_zero(bits)));
     }
     occupied_bits_[w] = 0;
   }
-  r.points_used = num_points - r.points_invalid - r.points_outside - r.points_overhead;
-  r.known_cells = occupied_.size();
+  r->known_cells = occupied_.size();
+}
 
-  const CueShape shape(cfg.cue_free_probability, cfg.prior, cfg.cue_obstacle_probability);
-  const HeightCueConfig& hc = cfg.height;
-  const CurvatureCueConfig& cc = cfg.curvature;
-  const MaterialCueConfig& mc = cfg.material;
-  const int k = cc.radius_cells;
-  const int side = static_cast<int>(side_);
-
-  // The incidence correction of a cell's intensities: I' = I / (a + (1 − a) cos θ), with
-  // cos θ = |n · p| / |p| at the cell's mean point p for the ground plane's normal n (the
-  // sensor is at the origin). Across one cell cos θ changes by a few percent at most.
-  const float a = mc.incidence_floor;
+// Sec. 4.2, cue 3: the incidence correction of a cell's intensities, I' = I / (a + (1 − a)
+// cos θ), with cos θ = |n · p| / |p| at the cell's mean point p for the ground plane's normal
+// n (the sensor is at the origin). Across one cell cos θ changes by a few percent at most.
+void ObstacleGridBuilder::CorrectIncidence(const Revolution& rev) {
+  const float res = rev.res;
+  const float h = rev.h;
+  const float a = config_.material.incidence_floor;
   for (const uint32_t c : occupied_) {
     Cell& q = cells_[c];
     const float inv_n = 1.f / q.n;
     const float px = (static_cast<float>(c % side_) + 0.5f) * res - h + q.sx * inv_n;
     const float py = (static_cast<float>(c / side_) + 0.5f) * res - h + q.sy * inv_n;
-    const float pz = ground.c + q.sz * inv_n;
+    const float pz = rev.ground.c + q.sz * inv_n;
     const float range = std::sqrt(px * px + py * py + pz * pz);
     const float normal_part =
-        std::abs(r.ground_normal[0] * px + r.ground_normal[1] * py + r.ground_normal[2] * pz);
+        std::abs(rev.normal[0] * px + rev.normal[1] * py + rev.normal[2] * pz);
     const float inv_gain =
         range / std::max(a * range + (1.f - a) * normal_part, kMinIncidenceGain * range);
     q.si *= inv_gain;
     q.sii *= inv_gain * inv_gain;
   }
+}
 
-  // Cues 1 and 2 per occupied cell, and the neighbourhood's intensity for cue 3.
+// Sec. 4.2, cues 1 and 2 per occupied cell, and the neighbourhood's intensity for cue 3.
+void ObstacleGridBuilder::ComputeHeightAndCurvatureCues(const Revolution& rev) {
+  const HeightCueConfig& hc = config_.height;
+  const CurvatureCueConfig& cc = config_.curvature;
+  const MaterialCueConfig& mc = config_.material;
   cues_.resize(occupied_.size());
   for (std::size_t o = 0; o < occupied_.size(); ++o) {
     const uint32_t c = occupied_[o];
@@ -585,96 +645,115 @@ void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGrid
     cue.spread = m.max_z - m.min_z;
     // Sec. 4.2, cue 1 (as the min–max test of Sec. 4.1): the height spread of the cell.
     if (m.n >= static_cast<float>(hc.min_points)) {
-      cue.evidence[0] = shape(cue.spread, hc.spread_threshold, hc.spread_softness);
+      cue.evidence[0] = rev.shape(cue.spread, hc.spread_threshold, hc.spread_softness);
     }
-
-    // Sec. 4.2, cue 2: PCA of the neighbourhood's points from the summed moments, each
-    // cell's moments shifted from its centre to this cell's centre.
-    const int ix = static_cast<int>(c % side_);
-    const int iy = static_cast<int>(c / side_);
-    double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
-    double si = 0, sii = 0;
-    for (int jy = std::max(iy - k, 0); jy <= std::min(iy + k, side - 1); ++jy) {
-      const double dy = (jy - iy) * static_cast<double>(res);
-      const Cell* row = &cells_[static_cast<std::size_t>(jy) * side_];
-      for (int jx = std::max(ix - k, 0); jx <= std::min(ix + k, side - 1); ++jx) {
-        const Cell& q = row[jx];
-        if (q.n == 0.f) continue;
-        const double dx = (jx - ix) * static_cast<double>(res);
-        // Σ(x + dx)(y + dy) = Σxy + dx Σy + dy Σx + n dx dy, and so on.
-        n += q.n;
-        sx += q.sx + q.n * dx;
-        sy += q.sy + q.n * dy;
-        sz += q.sz;
-        sxx += q.sxx + 2.0 * dx * q.sx + q.n * dx * dx;
-        sxy += q.sxy + dx * q.sy + dy * q.sx + q.n * dx * dy;
-        sxz += q.sxz + dx * q.sz;
-        syy += q.syy + 2.0 * dy * q.sy + q.n * dy * dy;
-        syz += q.syz + dy * q.sz;
-        szz += q.szz;
-        si += q.si;
-        sii += q.sii;
-      }
-    }
+    const NeighbourhoodMoments s = SumNeighbourhood(c);
     // The material cue reads the same neighbourhood: more points, a steadier mean.
-    if (n >= mc.min_points) {
+    if (s.n >= mc.min_points) {
       // The mean and its standard error in ln units, sqrt(var / n) / mean.
-      const double mean = si / n;
+      const double mean = s.si / s.n;
       cue.intensity = static_cast<float>(mean);
-      cue.intensity_error = static_cast<float>(std::sqrt(std::max(sii / n - mean * mean, 0.0) / n) /
-                                               std::max(mean, 1.0));
+      cue.intensity_error = static_cast<float>(
+          std::sqrt(std::max(s.sii / s.n - mean * mean, 0.0) / s.n) / std::max(mean, 1.0));
     }
-    if (n < cc.min_points || cue.spread < cc.min_cell_spread) continue;
-    const double inv_n = 1.0 / n;
-    const double mx = sx * inv_n, my = sy * inv_n, mz = sz * inv_n;
-    Eigen::Matrix3d cov;
-    cov(0, 0) = sxx * inv_n - mx * mx;
-    cov(0, 1) = sxy * inv_n - mx * my;
-    cov(0, 2) = sxz * inv_n - mx * mz;
-    cov(1, 1) = syy * inv_n - my * my;
-    cov(1, 2) = syz * inv_n - my * mz;
-    cov(2, 2) = szz * inv_n - mz * mz;
-    cov(1, 0) = cov(0, 1);
-    cov(2, 0) = cov(0, 2);
-    cov(2, 1) = cov(1, 2);
-    const Eigenvalues3 lambda = SymmetricEigenvalues(cov);
-    // Points on a line (one ring) or on a point have no normal: no evidence.
-    if (!(lambda.total > 0.0) || lambda.mid < cc.min_planarity * lambda.large) continue;
-    // The normal is the null vector of cov − λ0 I: the largest cross product of two rows.
-    const Eigen::Matrix3d shifted = cov - Eigen::Matrix3d::Identity() * lambda.small;
-    Eigen::Vector3d normal = shifted.row(0).cross(shifted.row(1));
-    for (const Eigen::Vector3d& candidate :
-         {Eigen::Vector3d(shifted.row(0).cross(shifted.row(2))),
-          Eigen::Vector3d(shifted.row(1).cross(shifted.row(2)))}) {
-      if (candidate.squaredNorm() > normal.squaredNorm()) normal = candidate;
-    }
-    if (!(normal.squaredNorm() > 0.0)) continue;
-    normal.normalize();
-    const float variation = static_cast<float>(lambda.small / lambda.total);
-    const double nz =
-        std::min(std::abs(normal.x() * r.ground_normal[0] + normal.y() * r.ground_normal[1] +
-                          normal.z() * r.ground_normal[2]),
-                 1.0);
-    cue.variation = variation;
-    cue.slope_deg = static_cast<float>(std::acos(nz) * kRadToDeg);
-    cue.evidence[1] = std::max(shape(cue.variation, cc.curvature_threshold, cc.curvature_softness),
-                               shape(cue.slope_deg, cc.slope_threshold_deg, cc.slope_softness_deg));
+    if (s.n < cc.min_points || cue.spread < cc.min_cell_spread) continue;
+    CurvatureCue(s, rev, &cue);
   }
+}
 
-  // Cue 3, the reference: this revolution's corridor cells — flat, near the ground, not at a
-  // step — into a histogram of ln I', folded into the moving average.
+// Sec. 4.2, cue 2: the summed moments of cell c's neighbourhood, for its PCA.
+ObstacleGridBuilder::NeighbourhoodMoments ObstacleGridBuilder::SumNeighbourhood(uint32_t c) const {
+  const float res = config_.resolution;
+  const int k = config_.curvature.radius_cells;
+  const int side = static_cast<int>(side_);
+  const int ix = static_cast<int>(c % side_);
+  const int iy = static_cast<int>(c / side_);
+  NeighbourhoodMoments s;
+  for (int jy = std::max(iy - k, 0); jy <= std::min(iy + k, side - 1); ++jy) {
+    const double dy = (jy - iy) * static_cast<double>(res);
+    const Cell* row = &cells_[static_cast<std::size_t>(jy) * side_];
+    for (int jx = std::max(ix - k, 0); jx <= std::min(ix + k, side - 1); ++jx) {
+      const Cell& q = row[jx];
+      if (q.n == 0.f) continue;
+      const double dx = (jx - ix) * static_cast<double>(res);
+      // Σ(x + dx)(y + dy) = Σxy + dx Σy + dy Σx + n dx dy, and so on.
+      s.n += q.n;
+      s.sx += q.sx + q.n * dx;
+      s.sy += q.sy + q.n * dy;
+      s.sz += q.sz;
+      s.sxx += q.sxx + 2.0 * dx * q.sx + q.n * dx * dx;
+      s.sxy += q.sxy + dx * q.sy + dy * q.sx + q.n * dx * dy;
+      s.sxz += q.sxz + dx * q.sz;
+      s.syy += q.syy + 2.0 * dy * q.sy + q.n * dy * dy;
+      s.syz += q.syz + dy * q.sz;
+      s.szz += q.szz;
+      s.si += q.si;
+      s.sii += q.sii;
+    }
+  }
+  return s;
+}
+
+// Sec. 4.2, cue 2: the surface variation λ0 / (λ0 + λ1 + λ2) (Pauly et al. 2002) and the tilt
+// of the neighbourhood's plane from the ground plane, from the PCA of its summed moments.
+void ObstacleGridBuilder::CurvatureCue(const NeighbourhoodMoments& s, const Revolution& rev,
+                                       CellCues* cue) const {
+  const CurvatureCueConfig& cc = config_.curvature;
+  const double inv_n = 1.0 / s.n;
+  const double mx = s.sx * inv_n, my = s.sy * inv_n, mz = s.sz * inv_n;
+  Eigen::Matrix3d cov;
+  cov(0, 0) = s.sxx * inv_n - mx * mx;
+  cov(0, 1) = s.sxy * inv_n - mx * my;
+  cov(0, 2) = s.sxz * inv_n - mx * mz;
+  cov(1, 1) = s.syy * inv_n - my * my;
+  cov(1, 2) = s.syz * inv_n - my * mz;
+  cov(2, 2) = s.szz * inv_n - mz * mz;
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  const Eigenvalues3 lambda = SymmetricEigenvalues(cov);
+  // Points on a line (one ring) or on a point have no normal: no evidence.
+  if (!(lambda.total > 0.0) || lambda.mid < cc.min_planarity * lambda.large) return;
+  // The normal is the null vector of cov − λ0 I: the largest cross product of two rows.
+  const Eigen::Matrix3d shifted = cov - Eigen::Matrix3d::Identity() * lambda.small;
+  Eigen::Vector3d normal = shifted.row(0).cross(shifted.row(1));
+  for (const Eigen::Vector3d& candidate : {Eigen::Vector3d(shifted.row(0).cross(shifted.row(2))),
+                                           Eigen::Vector3d(shifted.row(1).cross(shifted.row(2)))}) {
+    if (candidate.squaredNorm() > normal.squaredNorm()) normal = candidate;
+  }
+  if (!(normal.squaredNorm() > 0.0)) return;
+  normal.normalize();
+  const float variation = static_cast<float>(lambda.small / lambda.total);
+  const double nz = std::min(std::abs(normal.x() * rev.normal[0] + normal.y() * rev.normal[1] +
+                                      normal.z() * rev.normal[2]),
+                             1.0);
+  cue->variation = variation;
+  cue->slope_deg = static_cast<float>(std::acos(nz) * kRadToDeg);
+  cue->evidence[1] =
+      std::max(rev.shape(cue->variation, cc.curvature_threshold, cc.curvature_softness),
+               rev.shape(cue->slope_deg, cc.slope_threshold_deg, cc.slope_softness_deg));
+}
+
+// Sec. 4.2, cue 3: whether a cell sees the material cue — it has a neighbourhood intensity
+// and is flat (the cue is about the surface, not about what stands on it).
+bool ObstacleGridBuilder::SeesMaterial(const CellCues& cue) const {
+  return cue.intensity >= 0.f && cue.spread < config_.material.max_spread;
+}
+
+// Sec. 4.2, cue 3, the reference: this revolution's corridor cells — flat, near the ground,
+// not at a step — into a histogram of ln I', folded into the moving average.
+void ObstacleGridBuilder::UpdateMaterialReference(const Revolution& rev, ObstacleGridResult* r) {
+  const ObstacleGridConfig& cfg = config_;
+  const MaterialCueConfig& mc = cfg.material;
   const float cos_h = std::cos(cfg.corridor_heading);
   const float sin_h = std::sin(cfg.corridor_heading);
-  auto material_cell = [&](const CellCues& cue) {
-    return cue.intensity >= 0.f && cue.spread < mc.max_spread;
-  };
   std::fill(revolution_.begin(), revolution_.end(), 0.f);
   std::size_t reference_cells = 0;
   for (std::size_t o = 0; o < occupied_.size(); ++o) {
     const CellCues& cue = cues_[o];
-    if (!material_cell(cue) || cue.evidence[1] > 0.f) continue;
+    if (!SeesMaterial(cue) || cue.evidence[1] > 0.f) continue;
     const uint32_t c = occupied_[o];
-    const Eigen::Vector2f q = centre(c);
+    const Eigen::Vector2f q = rev.Centre(c);
     const float along = std::abs(q.x() * cos_h + q.y() * sin_h);
     const float across = std::abs(-q.x() * sin_h + q.y() * cos_h);
     if (along < mc.reference_min_range || along > mc.reference_max_range ||
@@ -684,48 +763,63 @@ void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGrid
     // Mean height of the cell against the plane, both relative to the height under the
     // sensor.
     const float mean_z = cells_[c].sz / cells_[c].n;
-    if (std::abs(mean_z - (ground.a * q.x() + ground.b * q.y())) > mc.ground_tolerance) continue;
+    if (std::abs(mean_z - (rev.ground.a * q.x() + rev.ground.b * q.y())) > mc.ground_tolerance) {
+      continue;
+    }
     revolution_[BinOf(cue.intensity)] += 1.f;
     ++reference_cells;
   }
-  r.material_reference_cells = reference_cells;
+  r->material_reference_cells = reference_cells;
   if (reference_cells >= static_cast<std::size_t>(mc.min_reference_cells)) {
     LearnReference(reference_cells);
   }
-  r.material_reference_ready = !distance_lut_.empty();
-  r.material_reference_mode = reference_mode_;
+  r->material_reference_ready = !distance_lut_.empty();
+  r->material_reference_mode = reference_mode_;
+}
 
-  // Cue 3 per flat cell, then the combination: a weighted sum of the cues' log-odds
-  // relative to the prior (naive Bayes for weights of 1).
-  msgs::Grid2D& grid = r.grid;
+// Sec. 4.2, the output: the grid (-1 = no points) and, when asked for, the inspection layers,
+// reusing their capacity.
+void ObstacleGridBuilder::PrepareOutputs(ObstacleGridResult* r) const {
+  const std::size_t num_cells = static_cast<std::size_t>(side_) * side_;
+  const float h = config_.half_size;
+  msgs::Grid2D& grid = r->grid;
   grid.width = grid.height = side_;
-  grid.resolution = res;
+  grid.resolution = config_.resolution;
   grid.origin = {-static_cast<double>(h), -static_cast<double>(h)};
   grid.cells.assign(num_cells, -1.f);
-  ObstacleGridLayers& layers = r.layers;
+  ObstacleGridLayers& layers = r->layers;
   std::vector<float>* const all_layers[] = {
       &layers.spread,    &layers.surface_variation, &layers.slope_deg,
       &layers.intensity, &layers.material_distance, &layers.height,
       &layers.curvature, &layers.material};
   for (std::vector<float>* layer : all_layers) {
-    if (cfg.inspection_layers) {
+    if (config_.inspection_layers) {
       layer->assign(num_cells, -1.f);
     } else {
       layer->clear();
     }
   }
+}
+
+// Sec. 4.2, cue 3 per flat cell, then the combination of the cues: a weighted sum of their
+// log-odds relative to the prior (naive Bayes for weights of 1).
+void ObstacleGridBuilder::FuseCues(const Revolution& rev, ObstacleGridResult* r) {
+  const ObstacleGridConfig& cfg = config_;
+  const MaterialCueConfig& mc = cfg.material;
+  msgs::Grid2D& grid = r->grid;
+  ObstacleGridLayers& layers = r->layers;
   const float prior = Logit(cfg.prior);
   const float weights[3] = {cfg.height_weight, cfg.curvature_weight, cfg.material_weight};
   const float t = cfg.obstacle_threshold;
   // P > t ⇔ log-odds > logit(t); t = 0 and t = 1 are the open ends.
   const float threshold = t <= 0.f ? -kInf : t >= 1.f ? kInf : std::log(t / (1.f - t)) - prior;
-  std::size_t* const counts[3] = {&r.height_cells, &r.curvature_cells, &r.material_cells};
+  std::size_t* const counts[3] = {&r->height_cells, &r->curvature_cells, &r->material_cells};
   for (std::size_t o = 0; o < occupied_.size(); ++o) {
     CellCues& cue = cues_[o];
     const uint32_t c = occupied_[o];
-    if (r.material_reference_ready && material_cell(cue)) {
+    if (r->material_reference_ready && SeesMaterial(cue)) {
       cue.distance = MaterialDistance(cue.intensity, cue.intensity_error);
-      cue.evidence[2] = shape(cue.distance, mc.distance_threshold, mc.distance_softness);
+      cue.evidence[2] = rev.shape(cue.distance, mc.distance_threshold, mc.distance_softness);
     }
     float logit = 0.f;
     for (int i = 0; i < 3; ++i) {
@@ -733,7 +827,7 @@ void ObstacleGridBuilder::Build(std::span<const msgs::Point> cloud, ObstacleGrid
       logit += weights[i] * cue.evidence[i];
       if (cue.evidence[i] > threshold) ++*counts[i];
     }
-    if (logit > threshold) ++r.obstacle_cells;
+    if (logit > threshold) ++r->obstacle_cells;
     grid.cells[c] = Logistic(prior + logit);
     if (!cfg.inspection_layers) continue;
     layers.spread[c] = cue.spread;

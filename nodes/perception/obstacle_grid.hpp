@@ -285,7 +285,26 @@ class ObstacleGridBuilder {
     float evidence[3] = {kNoEvidence, kNoEvidence, kNoEvidence};  // log-odds − prior's
   };
   static constexpr float kNoEvidence = std::numeric_limits<float>::quiet_NaN();
+  // Defined in obstacle_grid.cpp: what the stages of one Build call share (the grid's
+  // geometry, the cues' shape, the ground plane), and the summed moments of a neighbourhood.
+  struct Revolution;
+  struct NeighbourhoodMoments;
 
+  // The stages of Build, in the order it calls them.
+  void CollectGroundVotes(std::span<const msgs::Point> cloud, const Revolution& rev);
+  void FitGround(Revolution* rev, ObstacleGridResult* r);
+  void AccumulateMoments(std::span<const msgs::Point> cloud, const Revolution& rev,
+                         ObstacleGridResult* r);
+  void ListOccupiedCells(ObstacleGridResult* r);
+  void CorrectIncidence(const Revolution& rev);
+  void ComputeHeightAndCurvatureCues(const Revolution& rev);
+  void UpdateMaterialReference(const Revolution& rev, ObstacleGridResult* r);
+  void PrepareOutputs(ObstacleGridResult* r) const;
+  void FuseCues(const Revolution& rev, ObstacleGridResult* r);
+  // Their helpers.
+  NeighbourhoodMoments SumNeighbourhood(uint32_t c) const;
+  void CurvatureCue(const NeighbourhoodMoments& s, const Revolution& rev, CellCues* cue) const;
+  bool SeesMaterial(const CellCues& cue) const;
   void LearnReference(std::size_t samples);
   float MaterialDistance(float intensity, float error) const;
 

@@ -81,336 +81,421 @@ void PrintStats(const char* name, const ErrorStats& s, const char* unit, double 
               s.rmse * scale, s.mean * scale, s.median * scale, s.p95 * scale, s.max * scale, unit);
 }
 
-int Evaluate(const EvalArgs& args) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const fs::path run = args.run_dir;
-  if (!fs::is_directory(run)) throw InputError(run.string() + ": no such run directory");
+// What the steps of Evaluate share: the checked arguments, what they read and scored, and the
+// report they fill.
+struct Evaluation {
+  explicit Evaluation(const EvalArgs& a) : args(a) {}
+
+  const EvalArgs& args;
+  fs::path run;
+  std::vector<fs::path> truth_dirs;
+  fs::path truth_dir;  // truth_dirs.front(): its scenario is the world
+  Alignment alignment = Alignment::kNone;
+  json report;
+
+  fs::path est_path;
+  std::vector<io::TrajectoryPoint> estimate;
+  std::string frame;  // of the truth: base or lidar
+  std::vector<io::TrajectoryPoint> truth;
+  // For messages: the truth trajectory, or the first of several runs' and how many more.
+  std::string truth_name;
+  TrajectoryEvalConfig tconfig;
+  TrajectoryEvalResult tr;
+
+  // Empty, and the optionals unset, with --no-map.
+  MapCloud map;
+  std::vector<ClosestTriangle> closest;  // per map point
+  std::optional<SurfaceEvalResult> surface;
+  std::optional<DynamicPointsResult> dynamic;  // unset without every run's actors.csv
+};
+
+// The checks that need no file read; the run and the truths in the report's inputs.
+Evaluation CheckArgs(const EvalArgs& args) {
+  Evaluation e(args);
+  e.run = args.run_dir;
+  if (!fs::is_directory(e.run)) throw InputError(e.run.string() + ": no such run directory");
   if (args.truth_dirs.empty()) throw InputError("--truth DIR is required");
-  std::vector<fs::path> truth_dirs(args.truth_dirs.begin(), args.truth_dirs.end());
-  for (const auto& dir : truth_dirs)
+  e.truth_dirs.assign(args.truth_dirs.begin(), args.truth_dirs.end());
+  for (const auto& dir : e.truth_dirs)
     if (!fs::is_directory(dir / "ground_truth"))
       throw InputError(dir.string() +
                        ": not a simulator output (no ground_truth/; the directory of navgraph "
                        "sim --out)");
-  const fs::path truth_dir = truth_dirs.front();  // the world (scenario) is the first's
+  e.truth_dir = e.truth_dirs.front();
   const auto alignment = ParseAlignment(args.align);
   if (!alignment) throw InputError("--align " + args.align + ": expected none, se3 or first");
+  e.alignment = *alignment;
   if (args.truth_frame != "base" && args.truth_frame != "lidar" && args.truth_frame != "auto")
     throw InputError("--truth-frame " + args.truth_frame + ": expected base, lidar or auto");
 
-  json report;
-  json& inputs = report["inputs"];
-  inputs["run_dir"] = fs::absolute(run).string();
-  inputs["truth_dir"] = fs::absolute(truth_dir).string();
-  if (truth_dirs.size() > 1) {
+  json& inputs = e.report["inputs"];
+  inputs["run_dir"] = fs::absolute(e.run).string();
+  inputs["truth_dir"] = fs::absolute(e.truth_dir).string();
+  if (e.truth_dirs.size() > 1) {
     json all = json::array();
-    for (const auto& dir : truth_dirs) all.push_back(fs::absolute(dir).string());
+    for (const auto& dir : e.truth_dirs) all.push_back(fs::absolute(dir).string());
     inputs["truth_dirs"] = all;
   }
+  return e;
+}
 
-  // Trajectories.
-  const fs::path est_path =
-      args.trajectory.empty() ? run / "trajectory.tum" : fs::path(args.trajectory);
-  if (!fs::exists(est_path))
-    throw InputError(est_path.string() + ": no such trajectory (pass --trajectory FILE)");
-  const std::vector<io::TrajectoryPoint> estimate = io::ReadTum(est_path);
-  if (estimate.empty()) throw InputError(est_path.string() + ": the trajectory has no poses");
-  const fs::path base_path = truth_dir / "ground_truth" / "trajectory.tum";
-  const fs::path lidar_path = truth_dir / "ground_truth" / "lidar.tum";
-  // One truth, or the truths of several runs joined in time order; a new run starts a new
-  // stretch of the trajectory (no RPE pair or segment spans two runs).
+// The estimated trajectory: --trajectory, else RUN/trajectory.tum.
+void ReadEstimate(Evaluation* e) {
+  e->est_path =
+      e->args.trajectory.empty() ? e->run / "trajectory.tum" : fs::path(e->args.trajectory);
+  if (!fs::exists(e->est_path))
+    throw InputError(e->est_path.string() + ": no such trajectory (pass --trajectory FILE)");
+  e->estimate = io::ReadTum(e->est_path);
+  if (e->estimate.empty()) throw InputError(e->est_path.string() + ": the trajectory has no poses");
+}
+
+// One truth trajectory (ground_truth/<name>), or the truths of several runs joined in time
+// order; *run_starts gets the stamps where a new run starts a new stretch of the trajectory
+// (no RPE pair or segment spans two runs).
+std::vector<io::TrajectoryPoint> ReadTruth(const std::vector<fs::path>& truth_dirs,
+                                           const char* name, std::vector<int64_t>* run_starts) {
+  std::vector<std::pair<int64_t, int64_t>> spans;
+  std::vector<io::TrajectoryPoint> all;
+  for (const auto& dir : truth_dirs) {
+    std::vector<io::TrajectoryPoint> one = io::ReadTum(dir / "ground_truth" / name);
+    if (one.empty())
+      throw InputError((dir / "ground_truth" / name).string() + ": the trajectory has no poses");
+    spans.emplace_back(one.front().stamp_ns, one.back().stamp_ns);
+    all.insert(all.end(), one.begin(), one.end());
+  }
+  std::vector<size_t> order(spans.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spans[a] < spans[b]; });
+  run_starts->clear();
+  for (size_t k = 1; k < order.size(); ++k) {
+    if (spans[order[k]].first <= spans[order[k - 1]].second)
+      throw InputError(truth_dirs[order[k - 1]].string() + " and " + truth_dirs[order[k]].string() +
+                       ": the runs overlap in time (a merged map's runs must not)");
+    run_starts->push_back(spans[order[k]].first);
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const io::TrajectoryPoint& a, const io::TrajectoryPoint& b) {
+                     return a.stamp_ns < b.stamp_ns;
+                   });
+  return all;
+}
+
+// The truth to score against — --truth-frame's, or for auto the one nearer the estimate at
+// its first associated stamp — and the association settings; both in the report's inputs.
+void ChooseTruth(Evaluation* e) {
+  const fs::path base_path = e->truth_dir / "ground_truth" / "trajectory.tum";
+  const fs::path lidar_path = e->truth_dir / "ground_truth" / "lidar.tum";
   std::vector<int64_t> run_starts;
-  const auto read_truth = [&](const char* name) {
-    std::vector<std::pair<int64_t, int64_t>> spans;
-    std::vector<io::TrajectoryPoint> all;
-    for (const auto& dir : truth_dirs) {
-      std::vector<io::TrajectoryPoint> one = io::ReadTum(dir / "ground_truth" / name);
-      if (one.empty())
-        throw InputError((dir / "ground_truth" / name).string() + ": the trajectory has no poses");
-      spans.emplace_back(one.front().stamp_ns, one.back().stamp_ns);
-      all.insert(all.end(), one.begin(), one.end());
-    }
-    std::vector<size_t> order(spans.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spans[a] < spans[b]; });
-    run_starts.clear();
-    for (size_t k = 1; k < order.size(); ++k) {
-      if (spans[order[k]].first <= spans[order[k - 1]].second)
-        throw InputError(truth_dirs[order[k - 1]].string() + " and " +
-                         truth_dirs[order[k]].string() +
-                         ": the runs overlap in time (a merged map's runs must not)");
-      run_starts.push_back(spans[order[k]].first);
-    }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const io::TrajectoryPoint& a, const io::TrajectoryPoint& b) {
-                       return a.stamp_ns < b.stamp_ns;
-                     });
-    return all;
-  };
-  std::string frame = args.truth_frame;
-  TrajectoryEvalConfig tconfig;
-  tconfig.alignment = *alignment;
-  tconfig.max_time_difference = args.max_time_difference;
-  if (const std::string e = Validate(tconfig); !e.empty()) throw InputError(e);
-  std::vector<io::TrajectoryPoint> truth;
-  if (frame == "auto") {
+  e->frame = e->args.truth_frame;
+  TrajectoryEvalConfig& tconfig = e->tconfig;
+  tconfig.alignment = e->alignment;
+  tconfig.max_time_difference = e->args.max_time_difference;
+  if (const std::string error = Validate(tconfig); !error.empty()) throw InputError(error);
+  if (e->frame == "auto") {
     // The ground truth whose pose at the estimate's first associated stamp is nearer.
-    const auto base = read_truth("trajectory.tum"), lidar = read_truth("lidar.tum");
+    const auto base = ReadTruth(e->truth_dirs, "trajectory.tum", &run_starts),
+               lidar = ReadTruth(e->truth_dirs, "lidar.tum", &run_starts);
     double d_base = INFINITY, d_lidar = INFINITY;
-    for (const auto& p : estimate) {
+    for (const auto& p : e->estimate) {
       const auto b = TruthAt(base, p.stamp_ns, tconfig), l = TruthAt(lidar, p.stamp_ns, tconfig);
       if (!b || !l) continue;
       d_base = (b->position - p.position).norm();
       d_lidar = (l->position - p.position).norm();
       break;
     }
-    frame = d_lidar < d_base ? "lidar" : "base";
-    truth = frame == "lidar" ? lidar : base;
+    e->frame = d_lidar < d_base ? "lidar" : "base";
+    e->truth = e->frame == "lidar" ? lidar : base;
   } else {
-    truth = read_truth(frame == "lidar" ? "lidar.tum" : "trajectory.tum");
+    e->truth =
+        ReadTruth(e->truth_dirs, e->frame == "lidar" ? "lidar.tum" : "trajectory.tum", &run_starts);
   }
-  const fs::path truth_path = frame == "lidar" ? lidar_path : base_path;
-  // For messages: the truth trajectory, or the first of several runs' and how many more.
-  const std::string truth_name =
-      truth_dirs.size() == 1 ? truth_path.string()
-                             : truth_path.string() + " and the " +
-                                   std::to_string(truth_dirs.size() - 1) + " other runs' truths";
-  if (truth.empty()) throw InputError(truth_path.string() + ": the trajectory has no poses");
-  inputs["trajectory"] = fs::absolute(est_path).string();
+  const fs::path truth_path = e->frame == "lidar" ? lidar_path : base_path;
+  e->truth_name = e->truth_dirs.size() == 1
+                      ? truth_path.string()
+                      : truth_path.string() + " and the " +
+                            std::to_string(e->truth_dirs.size() - 1) + " other runs' truths";
+  if (e->truth.empty()) throw InputError(truth_path.string() + ": the trajectory has no poses");
+  json& inputs = e->report["inputs"];
+  inputs["trajectory"] = fs::absolute(e->est_path).string();
   inputs["truth_trajectory"] = fs::absolute(truth_path).string();
-  inputs["truth_frame"] = frame;
-  inputs["align"] = AlignmentName(*alignment);
+  inputs["truth_frame"] = e->frame;
+  inputs["align"] = AlignmentName(e->alignment);
   inputs["max_time_difference_s"] = tconfig.max_time_difference;
   inputs["interpolate"] = tconfig.interpolate;
   inputs["max_interpolation_gap_s"] = tconfig.max_interpolation_gap;
-
   tconfig.run_starts_ns = run_starts;
+}
+
+json TrajectoryJson(const TrajectoryEvalResult& tr) {
+  json j;
+  j["estimate_poses"] = tr.estimate_poses;
+  j["truth_poses"] = tr.truth_poses;
+  j["associated"] = tr.associated;
+  j["interpolated"] = tr.interpolated;
+  j["unmatched"] = tr.unmatched;
+  j["duration_s"] = tr.duration;
+  j["truth_path_length_m"] = tr.truth_path_length;
+  j["matched_path_length_m"] = tr.matched_path_length;
+  j["alignment"] = PoseJson(tr.alignment_transform);
+  j["alignment_degenerate"] = tr.alignment_degenerate;
+  j["ate_translation_m"] = StatsJson(tr.ate_translation);
+  j["ate_rmse_percent_of_path"] = tr.ate_rmse_percent;
+  j["ate_rotation_deg"] = StatsJson(tr.ate_rotation);
+  j["rpe_per_frame_translation_m"] = StatsJson(tr.rpe_translation);
+  j["rpe_per_frame_rotation_deg"] = StatsJson(tr.rpe_rotation);
+  json segs = json::array();
+  for (const auto& s : tr.rpe_segments)
+    segs.push_back({{"distance_m", s.distance},
+                    {"segments", s.segments},
+                    {"translation_percent", s.segments ? json(s.translation_percent) : json()},
+                    {"rotation_deg_per_m", s.segments ? json(s.rotation_deg_per_m) : json()},
+                    {"translation_m", StatsJson(s.translation)}});
+  j["rpe_segments"] = segs;
+  return j;
+}
+
+// ATE and RPE of the estimate against the truth: the report's "trajectory".
+void ScoreTrajectory(Evaluation* e) {
   const auto t_traj = std::chrono::steady_clock::now();
-  const TrajectoryEvalResult tr = EvaluateTrajectory(estimate, truth, tconfig);
-  if (!tr.ok) throw InputError(est_path.string() + " against " + truth_name + ": " + tr.message);
-  {
-    json& j = report["trajectory"];
-    j["estimate_poses"] = tr.estimate_poses;
-    j["truth_poses"] = tr.truth_poses;
-    j["associated"] = tr.associated;
-    j["interpolated"] = tr.interpolated;
-    j["unmatched"] = tr.unmatched;
-    j["duration_s"] = tr.duration;
-    j["truth_path_length_m"] = tr.truth_path_length;
-    j["matched_path_length_m"] = tr.matched_path_length;
-    j["alignment"] = PoseJson(tr.alignment_transform);
-    j["alignment_degenerate"] = tr.alignment_degenerate;
-    j["ate_translation_m"] = StatsJson(tr.ate_translation);
-    j["ate_rmse_percent_of_path"] = tr.ate_rmse_percent;
-    j["ate_rotation_deg"] = StatsJson(tr.ate_rotation);
-    j["rpe_per_frame_translation_m"] = StatsJson(tr.rpe_translation);
-    j["rpe_per_frame_rotation_deg"] = StatsJson(tr.rpe_rotation);
-    json segs = json::array();
-    for (const auto& s : tr.rpe_segments)
-      segs.push_back({{"distance_m", s.distance},
-                      {"segments", s.segments},
-                      {"translation_percent", s.segments ? json(s.translation_percent) : json()},
-                      {"rotation_deg_per_m", s.segments ? json(s.rotation_deg_per_m) : json()},
-                      {"translation_m", StatsJson(s.translation)}});
-    j["rpe_segments"] = segs;
+  e->tr = EvaluateTrajectory(e->estimate, e->truth, e->tconfig);
+  if (!e->tr.ok)
+    throw InputError(e->est_path.string() + " against " + e->truth_name + ": " + e->tr.message);
+  e->report["trajectory"] = TrajectoryJson(e->tr);
+  e->report["timing_s"]["trajectory"] = Since(t_traj);
+}
+
+// The map: --map, else the one in RUN. It is in the estimate's frame: --align moves it with
+// the trajectory.
+void ReadMap(Evaluation* e) {
+  const auto t_map = std::chrono::steady_clock::now();
+  const fs::path map_path = e->args.map.empty() ? FindMap(e->run) : fs::path(e->args.map);
+  try {
+    e->map = ReadMapCloud(map_path);
+  } catch (const std::runtime_error& error) {
+    throw InputError(error.what());
   }
-  report["timing_s"]["trajectory"] = Since(t_traj);
+  if (e->map.points.empty())
+    throw InputError(map_path.string() + ": the map has no (finite) points");
+  json& inputs = e->report["inputs"];
+  if (e->alignment != Alignment::kNone) {
+    const Eigen::Isometry3f t = e->tr.alignment_transform.cast<float>();
+    for (auto& p : e->map.points) p = t * p;
+    inputs["map_aligned"] = true;
+  }
+  json files = json::array();
+  for (const auto& f : e->map.files) files.push_back(fs::absolute(f).string());
+  inputs["map"] = fs::absolute(map_path).string();
+  inputs["map_files"] = files;
+  e->report["timing_s"]["read_map"] = Since(t_map);
+}
 
-  // Map.
-  MapCloud map;
-  std::optional<SurfaceEvalResult> surface;
-  std::optional<DynamicPointsResult> dynamic;
-  std::vector<ClosestTriangle> closest;
-  if (!args.no_map) {
-    const auto t_map = std::chrono::steady_clock::now();
-    const fs::path map_path = args.map.empty() ? FindMap(run) : fs::path(args.map);
-    try {
-      map = ReadMapCloud(map_path);
-    } catch (const std::runtime_error& e) {
-      throw InputError(e.what());
+// The world of the truth's scenario (--scenario, else the one in summary.json). The Simulator
+// builds it exactly as the run that made the truth did (same description, same mesh config);
+// its static mesh has no pedestrians or moving cars.
+std::unique_ptr<const sim::Simulator> BuildWorld(Evaluation* e) {
+  const auto t_world = std::chrono::steady_clock::now();
+  const fs::path scenario_path =
+      e->args.scenario.empty() ? FindScenario(e->truth_dir) : fs::path(e->args.scenario);
+  if (!e->args.quiet)
+    std::fprintf(stderr, "eval: building the world of %s ...\n", scenario_path.c_str());
+  sim::Scenario scenario;
+  try {
+    scenario = sim::LoadScenario(scenario_path.string());
+  } catch (const std::exception& error) {
+    throw InputError(error.what());
+  }
+  auto simulator = std::make_unique<const sim::Simulator>(scenario);
+  json& inputs = e->report["inputs"];
+  inputs["scenario"] = fs::absolute(scenario_path).string();
+  inputs["scenario_name"] = scenario.name;
+  inputs["world_triangles"] = simulator->mesh().size();
+  e->report["timing_s"]["build_world"] = Since(t_world);
+  return simulator;
+}
+
+json SurfaceJson(const MapCloud& map, const SurfaceEvalResult& surface) {
+  json j;
+  j["points"] = map.points.size();
+  j["non_finite_dropped"] = map.non_finite;
+  j["on_surface"] = surface.on_surface;
+  j["off_surface"] = surface.off_surface;
+  j["off_surface_share"] = surface.off_surface_share;
+  j["surface_distance_m"] = StatsJson(surface.distance);
+  json within = json::array();
+  for (const auto& w : surface.within)
+    within.push_back({{"distance_m", w.distance},
+                      {"share_of_on_surface", w.of_on_surface},
+                      {"share_of_all", w.of_all}});
+  j["within"] = within;
+  json classes = json::array();
+  for (const auto& c : surface.per_class)
+    classes.push_back(
+        {{"label", c.label}, {"name", c.name}, {"distance_m", StatsJson(c.distance)}});
+  j["per_class"] = classes;
+  return j;
+}
+
+// The distance of every map point from the world's surface: the report's "map".
+void ScoreSurface(const sim::WorldMesh& mesh, Evaluation* e) {
+  const auto t_query = std::chrono::steady_clock::now();
+  SurfaceEvalConfig sconfig;
+  sconfig.off_surface_distance = e->args.off_surface;
+  if (const std::string error = Validate(sconfig); !error.empty()) throw InputError(error);
+  const SurfaceDistance index(mesh.vertices, mesh.triangles);
+  e->closest.resize(e->map.points.size());
+  // The reach of the query covers the dynamic points' test too (min_surface_distance).
+  index.Query(e->map.points, sconfig.off_surface_distance, e->closest);
+  e->surface = SummariseSurfaceDistances(e->closest, mesh.label, 0, sconfig);
+  e->report["timing_s"]["surface_distance"] = Since(t_query);
+  e->report["inputs"]["off_surface_distance_m"] = sconfig.off_surface_distance;
+  e->report["map"] = SurfaceJson(e->map, *e->surface);
+}
+
+json DynamicPointsJson(const DynamicPointsConfig& dconfig, const DynamicPointsResult& dynamic) {
+  json d;
+  d["definition"] =
+      "map points inside an actor's box (footprint width x max(width, pedestrian_depth), "
+      "cars width x car_length_ratio*width, base_z..base_z+height, all grown by margin) at "
+      "any recorded time, and farther than min_surface_distance from the static world";
+  d["margin_m"] = dconfig.margin;
+  d["min_surface_distance_m"] = dconfig.min_surface_distance;
+  d["pedestrian_depth_m"] = dconfig.pedestrian_depth;
+  d["car_length_ratio"] = dconfig.car_length_ratio;
+  d["candidates"] = dynamic.candidates;
+  d["pedestrian_points"] = dynamic.pedestrian_points;
+  d["pedestrian_share"] = dynamic.pedestrian_share;
+  d["pedestrians_with_points"] = dynamic.pedestrians_hit;
+  d["pedestrians_in_truth"] = dynamic.pedestrians_in_truth;
+  d["car_points"] = dynamic.car_points;
+  d["car_share"] = dynamic.car_share;
+  d["cars_with_points"] = dynamic.cars_hit;
+  d["cars_in_truth"] = dynamic.cars_in_truth;
+  return d;
+}
+
+// The map points the pedestrians and cars of every run's actors.csv left: the report's
+// "dynamic_points", null when a run has no actors.csv.
+void CountDynamicPoints(Evaluation* e) {
+  fs::path actors_path = e->truth_dir / "ground_truth" / "actors.csv";
+  bool have_actors = true;
+  for (const auto& dir : e->truth_dirs) {
+    if (!fs::exists(dir / "ground_truth" / "actors.csv")) {
+      have_actors = false;
+      actors_path = dir / "ground_truth" / "actors.csv";  // the one that is missing
+      break;
     }
-    if (map.points.empty())
-      throw InputError(map_path.string() + ": the map has no (finite) points");
-    // The map is in the estimate's frame: --align moves it with the trajectory.
-    if (*alignment != Alignment::kNone) {
-      const Eigen::Isometry3f t = tr.alignment_transform.cast<float>();
-      for (auto& p : map.points) p = t * p;
-      inputs["map_aligned"] = true;
-    }
-    json files = json::array();
-    for (const auto& f : map.files) files.push_back(fs::absolute(f).string());
-    inputs["map"] = fs::absolute(map_path).string();
-    inputs["map_files"] = files;
-    report["timing_s"]["read_map"] = Since(t_map);
+  }
+  if (!have_actors) {
+    e->report["dynamic_points"] = nullptr;
+    if (!e->args.quiet)
+      std::fprintf(stderr, "eval: %s: not found; pedestrian points not counted\n",
+                   actors_path.c_str());
+    return;
+  }
+  const auto t_dyn = std::chrono::steady_clock::now();
+  // Every run's actors; ids made unique across runs (their crowds are different people).
+  std::vector<ActorSample> actors;
+  for (size_t r = 0; r < e->truth_dirs.size(); ++r) {
+    auto one = ReadActorsCsv(e->truth_dirs[r] / "ground_truth" / "actors.csv");
+    for (auto& a : one) a.id += uint32_t(r) * 1'000'000u;
+    actors.insert(actors.end(), one.begin(), one.end());
+  }
+  std::vector<float> dist(e->closest.size());
+  for (size_t i = 0; i < e->closest.size(); ++i) dist[i] = e->closest[i].distance;
+  const DynamicPointsConfig dconfig;
+  e->dynamic = FindDynamicPoints(e->map.points, dist, actors, dconfig);
+  e->report["timing_s"]["dynamic_points"] = Since(t_dyn);
+  e->report["inputs"]["actors"] = fs::absolute(actors_path).string();
+  e->report["dynamic_points"] = DynamicPointsJson(dconfig, *e->dynamic);
+}
 
-    const auto t_world = std::chrono::steady_clock::now();
-    const fs::path scenario_path =
-        args.scenario.empty() ? FindScenario(truth_dir) : fs::path(args.scenario);
-    if (!args.quiet)
-      std::fprintf(stderr, "eval: building the world of %s ...\n", scenario_path.c_str());
-    sim::Scenario scenario;
-    try {
-      scenario = sim::LoadScenario(scenario_path.string());
-    } catch (const std::exception& e) {
-      throw InputError(e.what());
-    }
-    // The Simulator builds the world exactly as the run that made the truth did (same
-    // description, same mesh config); its static mesh has no pedestrians or moving cars.
-    const sim::Simulator simulator(scenario);
-    const sim::WorldMesh& mesh = simulator.mesh();
-    inputs["scenario"] = fs::absolute(scenario_path).string();
-    inputs["scenario_name"] = scenario.name;
-    inputs["world_triangles"] = mesh.size();
-    report["timing_s"]["build_world"] = Since(t_world);
+// The top-down picture (--png), drawn in the truth's frame: the estimate moved by the
+// alignment, as the map was. false: it could not be written (the message is printed).
+bool WritePicture(const Evaluation& e) {
+  RenderConfig rc;
+  rc.title = "navgraph eval: " + e.run.filename().string();
+  RenderLayers layers;
+  if (e.dynamic) layers.flagged = e.dynamic->pedestrian_indices;
+  std::vector<io::TrajectoryPoint> aligned = e.estimate;
+  for (auto& p : aligned)
+    p = io::TrajectoryPoint::FromPose(p.stamp_ns, e.tr.alignment_transform * p.pose());
+  try {
+    RenderMapTopDown(e.args.png, e.map.points, aligned, e.truth, rc, layers);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "navgraph eval: %s\n", error.what());
+    return false;
+  }
+  return true;
+}
 
-    const auto t_query = std::chrono::steady_clock::now();
-    SurfaceEvalConfig sconfig;
-    sconfig.off_surface_distance = args.off_surface;
-    if (const std::string e = Validate(sconfig); !e.empty()) throw InputError(e);
-    const SurfaceDistance index(mesh.vertices, mesh.triangles);
-    closest.resize(map.points.size());
-    // The reach of the query covers the dynamic points' test too (min_surface_distance).
-    index.Query(map.points, sconfig.off_surface_distance, closest);
-    surface = SummariseSurfaceDistances(closest, mesh.label, 0, sconfig);
-    report["timing_s"]["surface_distance"] = Since(t_query);
-    inputs["off_surface_distance_m"] = sconfig.off_surface_distance;
-
-    json& j = report["map"];
-    j["points"] = map.points.size();
-    j["non_finite_dropped"] = map.non_finite;
-    j["on_surface"] = surface->on_surface;
-    j["off_surface"] = surface->off_surface;
-    j["off_surface_share"] = surface->off_surface_share;
-    j["surface_distance_m"] = StatsJson(surface->distance);
-    json within = json::array();
-    for (const auto& w : surface->within)
-      within.push_back({{"distance_m", w.distance},
-                        {"share_of_on_surface", w.of_on_surface},
-                        {"share_of_all", w.of_all}});
-    j["within"] = within;
-    json classes = json::array();
-    for (const auto& c : surface->per_class)
-      classes.push_back(
-          {{"label", c.label}, {"name", c.name}, {"distance_m", StatsJson(c.distance)}});
-    j["per_class"] = classes;
-
-    fs::path actors_path = truth_dir / "ground_truth" / "actors.csv";
-    bool have_actors = true;
-    for (const auto& dir : truth_dirs) {
-      if (!fs::exists(dir / "ground_truth" / "actors.csv")) {
-        have_actors = false;
-        actors_path = dir / "ground_truth" / "actors.csv";  // the one that is missing
-        break;
-      }
-    }
-    if (have_actors) {
-      const auto t_dyn = std::chrono::steady_clock::now();
-      // Every run's actors; ids made unique across runs (their crowds are different people).
-      std::vector<ActorSample> actors;
-      for (size_t r = 0; r < truth_dirs.size(); ++r) {
-        auto one = ReadActorsCsv(truth_dirs[r] / "ground_truth" / "actors.csv");
-        for (auto& a : one) a.id += uint32_t(r) * 1'000'000u;
-        actors.insert(actors.end(), one.begin(), one.end());
-      }
-      std::vector<float> dist(closest.size());
-      for (size_t i = 0; i < closest.size(); ++i) dist[i] = closest[i].distance;
-      const DynamicPointsConfig dconfig;
-      dynamic = FindDynamicPoints(map.points, dist, actors, dconfig);
-      report["timing_s"]["dynamic_points"] = Since(t_dyn);
-      inputs["actors"] = fs::absolute(actors_path).string();
-      json& d = report["dynamic_points"];
-      d["definition"] =
-          "map points inside an actor's box (footprint width x max(width, pedestrian_depth), "
-          "cars width x car_length_ratio*width, base_z..base_z+height, all grown by margin) at "
-          "any recorded time, and farther than min_surface_distance from the static world";
-      d["margin_m"] = dconfig.margin;
-      d["min_surface_distance_m"] = dconfig.min_surface_distance;
-      d["pedestrian_depth_m"] = dconfig.pedestrian_depth;
-      d["car_length_ratio"] = dconfig.car_length_ratio;
-      d["candidates"] = dynamic->candidates;
-      d["pedestrian_points"] = dynamic->pedestrian_points;
-      d["pedestrian_share"] = dynamic->pedestrian_share;
-      d["pedestrians_with_points"] = dynamic->pedestrians_hit;
-      d["pedestrians_in_truth"] = dynamic->pedestrians_in_truth;
-      d["car_points"] = dynamic->car_points;
-      d["car_share"] = dynamic->car_share;
-      d["cars_with_points"] = dynamic->cars_hit;
-      d["cars_in_truth"] = dynamic->cars_in_truth;
+// The table on stdout.
+void PrintTable(const Evaluation& e, const fs::path& report_path) {
+  const TrajectoryEvalResult& tr = e.tr;
+  std::printf("navgraph eval: %s against %s (%s frame, align %s)\n", e.est_path.c_str(),
+              e.truth_name.c_str(), e.frame.c_str(), AlignmentName(e.alignment));
+  std::printf(
+      "trajectory: %zu poses, %zu associated (%zu interpolated), %zu unmatched; "
+      "%.1f s, truth path %.1f m (matched %.1f m)\n",
+      tr.estimate_poses, tr.associated, tr.interpolated, tr.unmatched, tr.duration,
+      tr.truth_path_length, tr.matched_path_length);
+  PrintStats("ATE translation [m]", tr.ate_translation, "m");
+  std::printf("  %-26s %.3f %% of the path\n", "ATE rmse", tr.ate_rmse_percent);
+  PrintStats("ATE rotation [deg]", tr.ate_rotation, "deg");
+  PrintStats("RPE per frame [m]", tr.rpe_translation, "m");
+  PrintStats("RPE per frame [deg]", tr.rpe_rotation, "deg");
+  for (const auto& s : tr.rpe_segments) {
+    if (s.segments == 0) {
+      std::printf("  RPE over %6.0f m            (trajectory shorter)\n", s.distance);
     } else {
-      report["dynamic_points"] = nullptr;
-      if (!args.quiet)
-        std::fprintf(stderr, "eval: %s: not found; pedestrian points not counted\n",
-                     actors_path.c_str());
+      std::printf("  RPE over %6.0f m            %8.3f %%  %8.5f deg/m  (%zu segments)\n",
+                  s.distance, s.translation_percent, s.rotation_deg_per_m, s.segments);
     }
   }
-  report["timing_s"]["total"] = Since(t_start);
+  if (e.surface) {
+    const SurfaceEvalResult& surface = *e.surface;
+    std::printf("map: %zu points, %zu on-surface, %zu off-surface (> %.2f m, %.2f %%)\n",
+                e.map.points.size(), surface.on_surface, surface.off_surface, e.args.off_surface,
+                100.0 * surface.off_surface_share);
+    PrintStats("surface distance [m]", surface.distance, "m");
+    for (const auto& w : surface.within)
+      std::printf("  within %.2f m               %6.2f %% of on-surface, %6.2f %% of all\n",
+                  w.distance, 100.0 * w.of_on_surface, 100.0 * w.of_all);
+    for (const auto& c : surface.per_class)
+      std::printf("    %-12s %9zu pts  rmse %7.4f  median %7.4f  p95 %7.4f m\n", c.name.c_str(),
+                  c.distance.count, c.distance.rmse, c.distance.median, c.distance.p95);
+  }
+  if (e.dynamic)
+    std::printf(
+        "dynamic points: %zu pedestrian (%.4f %%, from %zu of %zu pedestrians), %zu car "
+        "(%.4f %%, %zu of %zu cars)\n",
+        e.dynamic->pedestrian_points, 100.0 * e.dynamic->pedestrian_share,
+        e.dynamic->pedestrians_hit, e.dynamic->pedestrians_in_truth, e.dynamic->car_points,
+        100.0 * e.dynamic->car_share, e.dynamic->cars_hit, e.dynamic->cars_in_truth);
+  std::printf("report: %s%s%s\n", report_path.c_str(),
+              e.args.png.empty() ? "" : ", picture: ", e.args.png.c_str());
+}
 
-  // Outputs.
-  const fs::path report_path = args.report.empty() ? run / "eval.json" : fs::path(args.report);
-  if (!WriteJsonFile(report_path, report)) {
+int Evaluate(const EvalArgs& args) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Evaluation e = CheckArgs(args);
+  ReadEstimate(&e);
+  ChooseTruth(&e);
+  ScoreTrajectory(&e);
+  if (!args.no_map) {
+    ReadMap(&e);
+    const std::unique_ptr<const sim::Simulator> world = BuildWorld(&e);
+    ScoreSurface(world->mesh(), &e);
+    CountDynamicPoints(&e);
+  }
+  e.report["timing_s"]["total"] = Since(t_start);
+
+  const fs::path report_path = args.report.empty() ? e.run / "eval.json" : fs::path(args.report);
+  if (!WriteJsonFile(report_path, e.report)) {
     std::fprintf(stderr, "navgraph eval: %s: cannot write the report\n", report_path.c_str());
     return kOutputFailed;
   }
-  if (!args.png.empty()) {
-    RenderConfig rc;
-    rc.title = "navgraph eval: " + run.filename().string();
-    RenderLayers layers;
-    if (dynamic) layers.flagged = dynamic->pedestrian_indices;
-    // Drawn in the truth's frame: the estimate moved by the alignment, as the map was.
-    std::vector<io::TrajectoryPoint> aligned = estimate;
-    for (auto& p : aligned)
-      p = io::TrajectoryPoint::FromPose(p.stamp_ns, tr.alignment_transform * p.pose());
-    try {
-      RenderMapTopDown(args.png, map.points, aligned, truth, rc, layers);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "navgraph eval: %s\n", e.what());
-      return kOutputFailed;
-    }
-  }
-
-  if (!args.quiet) {
-    std::printf("navgraph eval: %s against %s (%s frame, align %s)\n", est_path.c_str(),
-                truth_name.c_str(), frame.c_str(), AlignmentName(*alignment));
-    std::printf(
-        "trajectory: %zu poses, %zu associated (%zu interpolated), %zu unmatched; "
-        "%.1f s, truth path %.1f m (matched %.1f m)\n",
-        tr.estimate_poses, tr.associated, tr.interpolated, tr.unmatched, tr.duration,
-        tr.truth_path_length, tr.matched_path_length);
-    PrintStats("ATE translation [m]", tr.ate_translation, "m");
-    std::printf("  %-26s %.3f %% of the path\n", "ATE rmse", tr.ate_rmse_percent);
-    PrintStats("ATE rotation [deg]", tr.ate_rotation, "deg");
-    PrintStats("RPE per frame [m]", tr.rpe_translation, "m");
-    PrintStats("RPE per frame [deg]", tr.rpe_rotation, "deg");
-    for (const auto& s : tr.rpe_segments) {
-      if (s.segments == 0) {
-        std::printf("  RPE over %6.0f m            (trajectory shorter)\n", s.distance);
-      } else {
-        std::printf("  RPE over %6.0f m            %8.3f %%  %8.5f deg/m  (%zu segments)\n",
-                    s.distance, s.translation_percent, s.rotation_deg_per_m, s.segments);
-      }
-    }
-    if (surface) {
-      std::printf("map: %zu points, %zu on-surface, %zu off-surface (> %.2f m, %.2f %%)\n",
-                  map.points.size(), surface->on_surface, surface->off_surface, args.off_surface,
-                  100.0 * surface->off_surface_share);
-      PrintStats("surface distance [m]", surface->distance, "m");
-      for (const auto& w : surface->within)
-        std::printf("  within %.2f m               %6.2f %% of on-surface, %6.2f %% of all\n",
-                    w.distance, 100.0 * w.of_on_surface, 100.0 * w.of_all);
-      for (const auto& c : surface->per_class)
-        std::printf("    %-12s %9zu pts  rmse %7.4f  median %7.4f  p95 %7.4f m\n", c.name.c_str(),
-                    c.distance.count, c.distance.rmse, c.distance.median, c.distance.p95);
-    }
-    if (dynamic)
-      std::printf(
-          "dynamic points: %zu pedestrian (%.4f %%, from %zu of %zu pedestrians), %zu car "
-          "(%.4f %%, %zu of %zu cars)\n",
-          dynamic->pedestrian_points, 100.0 * dynamic->pedestrian_share, dynamic->pedestrians_hit,
-          dynamic->pedestrians_in_truth, dynamic->car_points, 100.0 * dynamic->car_share,
-          dynamic->cars_hit, dynamic->cars_in_truth);
-    std::printf("report: %s%s%s\n", report_path.c_str(),
-                args.png.empty() ? "" : ", picture: ", args.png.c_str());
-  }
+  if (!args.png.empty() && !WritePicture(e)) return kOutputFailed;
+  if (!args.quiet) PrintTable(e, report_path);
   return kOk;
 }
 
