@@ -32,15 +32,13 @@ target_compile_definitions(sim_bench PRIVATE NAVGRAPH_SOURCE_DIR="${PROJECT_SOUR
 navgraph_set_target_properties(sim_bench)
 
 # Perception benches, one file per part (bench/perception_*.cmake).
-foreach(part clustering features classifier tracking obstacle_grid pipeline)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perception_${part}.cmake)
-    include(perception_${part}.cmake)
-  endif()
-endforeach()
+include(perception_clustering.cmake)
+include(perception_features.cmake)
+include(perception_classifier.cmake)
+include(perception_obstacle_grid.cmake)
+include(perception_pipeline.cmake)
 
 # Mapping benches, one file per part (bench/mapping_*.cmake).
-foreach(part pose_graph icp map merge eval)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_${part}.cmake)
-    include(mapping_${part}.cmake)
-  endif()
-endforeach()
+include(mapping_pose_graph.cmake)
+include(mapping_icp.cmake)
+include(mapping_eval.cmake)

@@ -10,11 +10,14 @@ navgraph_add_library(NAME perception
 # The perception algorithms of paper Sec. 4.1-4.2, one library each (perception/*.cmake):
 # clustering and split, human features, SVM classifier, tracking and human removal,
 # obstacle grid.
-foreach(part clustering features classifier tracking obstacle_grid recognition dataset tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perception/${part}.cmake)
-    include(perception/${part}.cmake)
-  endif()
-endforeach()
+include(perception/clustering.cmake)
+include(perception/features.cmake)
+include(perception/classifier.cmake)
+include(perception/tracking.cmake)
+include(perception/obstacle_grid.cmake)
+include(perception/recognition.cmake)
+include(perception/dataset.cmake)
+include(perception/tools.cmake)
 
 navgraph_add_library(NAME perception_nodes
   SOURCES perception/ground_removal_node.cpp perception/recognition_nodes.cpp
@@ -54,11 +57,14 @@ navgraph_add_library(NAME localization_nodes
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
 # the pose graph and its solver, ICP, keyframes and loop closure, the map builder,
 # merging of partial maps, evaluation against ground truth. docs/mapping.md.
-foreach(part pose_graph icp slam map merge eval nodes tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/${part}.cmake)
-    include(mapping/${part}.cmake)
-  endif()
-endforeach()
+include(mapping/pose_graph.cmake)
+include(mapping/icp.cmake)
+include(mapping/slam.cmake)
+include(mapping/map.cmake)
+include(mapping/merge.cmake)
+include(mapping/eval.cmake)
+include(mapping/nodes.cmake)
+include(mapping/tools.cmake)
 
 # The composition root (register_all.hpp): every shipped node type, for the CLI and for
 # tests and downstream projects that use the real registry ...

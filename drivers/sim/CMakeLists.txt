@@ -3,11 +3,9 @@
 # the real formats. Each folder is a plain library; sim_nodes is the engine adapter.
 set(SIM_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
-foreach(part world mesh osm crowd robot)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
-endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)
-  include(core.cmake)
-endif()
+add_subdirectory(world)
+add_subdirectory(mesh)
+add_subdirectory(osm)
+add_subdirectory(crowd)
+add_subdirectory(robot)
+include(core.cmake)
