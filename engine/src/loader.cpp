@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "navgraph/engine/graph_spec.hpp"
+#include "navgraph/base/read_file.hpp"
 
 namespace navgraph::engine {
 
@@ -271,14 +272,12 @@ class Loader {
       return;
     }
     YAML::Node root;
-    std::ifstream in(file, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (!in) {
+    const auto text = base::ReadFile(file);
+    if (!text) {
       Error({file.string(), 0, 0}, "", "cannot read the graph file");
       return;
     }
-    if (!ParseOne(text.str(), file.string(), root)) return;
+    if (!ParseOne(*text, file.string(), root)) return;
     include_stack_.push_back(canonical);
     SafeLoadRoot(root, file.string(), file.parent_path(), std::move(given));
     include_stack_.pop_back();

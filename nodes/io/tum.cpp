@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "navgraph/base/atomic_file.hpp"
+#include "navgraph/base/read_file.hpp"
 
 namespace navgraph::io {
 namespace {
@@ -158,12 +159,9 @@ std::vector<TrajectoryPoint> ParseTum(std::string_view text, const std::string& 
 }
 
 std::vector<TrajectoryPoint> ReadTum(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::stringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path.string() + ": read failed");
-  return ParseTum(s.str(), path.string());
+  const auto text = base::ReadFile(path);
+  if (!text) throw std::runtime_error(path.string() + ": cannot read");
+  return ParseTum(*text, path.string());
 }
 
 void WriteTum(const std::filesystem::path& path, std::span<const TrajectoryPoint> poses,

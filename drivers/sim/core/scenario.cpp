@@ -1,4 +1,5 @@
 #include "sim/core/scenario.hpp"
+#include "navgraph/base/read_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -560,11 +561,9 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
 }
 
 Scenario LoadScenario(const std::string& path, const std::map<std::string, std::string>& vars) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseScenario(text.str(), path, vars);
+  const auto text = base::ReadFile(path);
+  if (!text) throw std::runtime_error(path + ": cannot open the scenario file");
+  return ParseScenario(*text, path, vars);
 }
 
 }  // namespace navgraph::sim

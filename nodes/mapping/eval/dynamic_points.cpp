@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "navgraph/base/violation.hpp"
+#include "navgraph/base/read_file.hpp"
 
 namespace navgraph::mapping {
 namespace {
@@ -131,11 +132,9 @@ std::vector<ActorSample> ParseActorsCsv(std::string_view text, const std::string
 }
 
 std::vector<ActorSample> ReadActorsCsv(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::stringstream s;
-  s << in.rdbuf();
-  return ParseActorsCsv(s.str(), path.string());
+  const auto text = base::ReadFile(path);
+  if (!text) throw std::runtime_error(path.string() + ": cannot read");
+  return ParseActorsCsv(*text, path.string());
 }
 
 std::string Validate(const DynamicPointsConfig& c) {
