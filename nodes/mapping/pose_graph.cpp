@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "mapping/pose_graph_math.hpp"
 #include "mapping/pose_graph_solver.hpp"
@@ -49,6 +50,27 @@ double Rho(const RobustKernel& k, double s, double* weight) {
   }
   *weight = 1.0;
   return s;
+}
+
+// The solver's name of each FillOrdering (the same order).
+internal::Ordering SolverOrdering(FillOrdering ordering) {
+  using internal::Ordering;
+  const Ordering orderings[] = {Ordering::kBlockAmd, Ordering::kAmd, Ordering::kMetis,
+                                Ordering::kNesdis, Ordering::kCholmodDefault};
+  return orderings[static_cast<int>(ordering)];
+}
+
+double Dot(const std::vector<double>& u, const std::vector<double>& v) {
+  double sum = 0.0;
+  for (size_t i = 0; i < u.size(); ++i) sum += u[i] * v[i];
+  return sum;
+}
+
+// max |vᵢ|, the norm of the steps in the summary and the step tolerance.
+double MaxAbs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double d : v) m = std::max(m, std::abs(d));
+  return m;
 }
 
 }  // namespace
@@ -120,6 +142,13 @@ template <class Space>
 struct PoseGraph<Space>::Cache {
   static constexpr int D = Space::kDof;
   using Slots = std::array<int, D>;  // value index of the first row of each block column
+  using BlockRows = std::vector<std::vector<int>>;  // per block column: block rows above
+  // H's upper triangle in compressed columns.
+  struct Pattern {
+    std::vector<int> col_ptr, rows;
+  };
+
+  Cache(const PoseGraph& graph, FillOrdering fill_ordering);
 
   int num_free = 0;
   std::vector<int> var;           // per vertex: free variable index, or -1 when fixed
@@ -135,7 +164,106 @@ struct PoseGraph<Space>::Cache {
   std::vector<State> z_inv;  // Z⁻¹ per edge
   FillOrdering ordering = FillOrdering::kBlockAmd;
   internal::SparseCholesky cholesky;
+
+ private:
+  void NumberFreeVariables(const std::vector<Vertex>& vertices);
+  BlockRows MapEdges(const PoseGraph& graph);
+  Pattern BuildPattern(const BlockRows& above);
+  void MapOffDiagonalBlocks(const BlockRows& above, const std::vector<int>& col_ptr);
 };
+
+template <class Space>
+PoseGraph<Space>::Cache::Cache(const PoseGraph& graph, FillOrdering fill_ordering) {
+  NumberFreeVariables(graph.vertices_);
+  const BlockRows above = MapEdges(graph);
+  const Pattern pattern = BuildPattern(above);
+  MapOffDiagonalBlocks(above, pattern.col_ptr);
+  ordering = fill_ordering;
+  // The symbolic analysis.
+  const int n = num_free * D;
+  if (n > 0) cholesky.SetPattern(n, pattern.col_ptr, pattern.rows, SolverOrdering(ordering), D);
+}
+
+// The gauge: the FIX vertices are held, or else the first vertex; the rest are numbered.
+template <class Space>
+void PoseGraph<Space>::Cache::NumberFreeVariables(const std::vector<Vertex>& vertices) {
+  bool any_fixed = false;
+  for (const auto& v : vertices) any_fixed |= v.fixed;
+  var.assign(vertices.size(), -1);
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const bool fixed = any_fixed ? vertices[i].fixed : i == 0;
+    if (!fixed) var[i] = num_free++;
+  }
+}
+
+// Each edge's vertices, variables and Z⁻¹; returns the off-diagonal blocks of H's upper
+// triangle: per block column j, the block rows i < j joined to it by an edge, sorted.
+template <class Space>
+auto PoseGraph<Space>::Cache::MapEdges(const PoseGraph& graph) -> BlockRows {
+  const auto& edges = graph.edges_;
+  BlockRows above(num_free);
+  edge_slots.resize(edges.size());
+  z_inv.resize(edges.size());
+  for (size_t k = 0; k < edges.size(); ++k) {
+    auto& s = edge_slots[k];
+    s.a = graph.index_.at(edges[k].from);
+    s.b = graph.index_.at(edges[k].to);
+    s.va = var[s.a];
+    s.vb = var[s.b];
+    z_inv[k] = Inverse(Space::ToState(edges[k].measurement));
+    if (s.va >= 0 && s.vb >= 0) above[std::max(s.va, s.vb)].push_back(std::min(s.va, s.vb));
+  }
+  for (auto& a : above) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  return above;
+}
+
+// Scalar column c of block column j holds the D rows of each block above, then rows
+// 0…c of the diagonal block. Records the diagonal blocks' slots and the index of every
+// diagonal value.
+template <class Space>
+auto PoseGraph<Space>::Cache::BuildPattern(const BlockRows& above) -> Pattern {
+  const int nb = num_free;
+  const int n = nb * D;
+  std::vector<int> col_ptr(n + 1, 0), rows;
+  for (int j = 0; j < nb; ++j) {
+    for (int c = 0; c < D; ++c) {
+      col_ptr[j * D + c + 1] = col_ptr[j * D + c] + static_cast<int>(above[j].size()) * D + c + 1;
+    }
+  }
+  rows.resize(col_ptr[n]);
+  diag_slots.resize(nb);
+  diag_index.resize(n);
+  for (int j = 0; j < nb; ++j) {
+    for (int c = 0; c < D; ++c) {
+      int p = col_ptr[j * D + c];
+      for (int i : above[j]) {
+        for (int r = 0; r < D; ++r) rows[p++] = i * D + r;
+      }
+      diag_slots[j][c] = p;
+      for (int r = 0; r <= c; ++r) rows[p++] = j * D + r;
+      diag_index[j * D + c] = p - 1;
+    }
+  }
+  return {std::move(col_ptr), std::move(rows)};
+}
+
+// The scatter map of the off-diagonal blocks: where each edge's block starts in every
+// column of the pattern.
+template <class Space>
+void PoseGraph<Space>::Cache::MapOffDiagonalBlocks(const BlockRows& above,
+                                                   const std::vector<int>& col_ptr) {
+  for (auto& s : edge_slots) {
+    if (s.va < 0 || s.vb < 0) continue;
+    const int i = std::min(s.va, s.vb), j = std::max(s.va, s.vb);
+    const int pos =
+        static_cast<int>(std::lower_bound(above[j].begin(), above[j].end(), i) - above[j].begin());
+    for (int c = 0; c < D; ++c) s.off[c] = col_ptr[j * D + c] + pos * D;
+    s.a_above = s.va < s.vb;
+  }
+}
 
 template <class Space>
 PoseGraph<Space>::PoseGraph() = default;
@@ -260,7 +388,8 @@ double PoseGraph<Space>::RobustCost() const {
 
 namespace {
 
-// The optimiser's working state, generic over the space (block size D).
+// The linear system of the optimiser: H (in the cache's pattern), b and the step Δ,
+// generic over the space (block size D).
 template <class Space, class Graph, class Cache>
 class Solver {
  public:
@@ -376,11 +505,7 @@ class Solver {
   }
   const std::vector<double>& delta() const { return delta_; }
 
-  double StepNorm() const {
-    double m = 0.0;
-    for (double d : delta_) m = std::max(m, std::abs(d));
-    return m;
-  }
+  double StepNorm() const { return MaxAbs(delta_); }
   // The decrease of the quadratic model, L(0) − L(Δ) = −Δᵀb + λΔᵀDΔ (for F = Σ eᵀΩe
   // the model is F + 2Δᵀb + ΔᵀHΔ and (H + λD)Δ = −b).
   double PredictedDecrease(double lambda) const {
@@ -426,6 +551,337 @@ class Solver {
   bool marquardt_ = false;
 };
 
+// Anderson acceleration (type II) of the fixed-point map x → x ⊕ f(x), f the GN increment,
+// over the last `memory` iterations: with ΔF and ΔX the differences of successive values
+// of f and the increments applied, the accelerated increment is f − (ΔX + ΔF)γ,
+// γ = argmin |f − ΔF γ|. Increments of different iterations are added as if they lived in
+// one tangent space (near convergence the frames differ by tiny rotations).
+class AndersonAccelerator {
+ public:
+  explicit AndersonAccelerator(int memory) : memory_(memory) {}
+
+  bool enabled() const { return memory_ > 0; }
+
+  // Takes this iteration's f; true when there was history to extrapolate from, the
+  // increment then in accelerated(). Tell it what was applied: TookAccelerated or TookScaled.
+  bool Extrapolate(const std::vector<double>& f) {
+    const bool extrapolated = !previous_f_.empty();
+    if (extrapolated) {
+      Remember(f);
+      const Eigen::VectorXd gamma = Coefficients(f);
+      accelerated_.assign(f.begin(), f.end());
+      const int m = static_cast<int>(history_f_.size());
+      for (int i = 0; i < m; ++i) {
+        for (size_t k = 0; k < f.size(); ++k) {
+          accelerated_[k] -= gamma[i] * (history_x_[i][k] + history_f_[i][k]);
+        }
+      }
+    }
+    previous_f_.assign(f.begin(), f.end());
+    return extrapolated;
+  }
+  const std::vector<double>& accelerated() const { return accelerated_; }
+
+  // The increment applied this iteration (ΔX's next column): the accelerated one, or s·f.
+  void TookAccelerated() { previous_applied_ = accelerated_; }
+  void TookScaled(const std::vector<double>& f, double s) {
+    previous_applied_.assign(f.begin(), f.end());
+    for (double& v : previous_applied_) v *= s;
+  }
+
+ private:
+  // Appends the newest columns of ΔF and ΔX, dropping the oldest beyond the memory.
+  void Remember(const std::vector<double>& f) {
+    std::vector<double> df(f.size()), dx(previous_applied_);
+    for (size_t i = 0; i < f.size(); ++i) df[i] = f[i] - previous_f_[i];
+    history_f_.push_back(std::move(df));
+    history_x_.push_back(std::move(dx));
+    if (static_cast<int>(history_f_.size()) > memory_) {
+      history_f_.pop_front();
+      history_x_.pop_front();
+    }
+  }
+  // γ from the normal equations ΔFᵀΔF γ = ΔFᵀf, slightly regularised.
+  Eigen::VectorXd Coefficients(const std::vector<double>& f) const {
+    const int m = static_cast<int>(history_f_.size());
+    Eigen::MatrixXd a(m, m);
+    Eigen::VectorXd r(m);
+    for (int i = 0; i < m; ++i) {
+      r[i] = Dot(history_f_[i], f);
+      for (int j = 0; j <= i; ++j) a(i, j) = a(j, i) = Dot(history_f_[i], history_f_[j]);
+    }
+    a.diagonal().array() += 1e-10 * a.trace() + 1e-300;
+    return a.ldlt().solve(r);
+  }
+
+  int memory_;
+  std::deque<std::vector<double>> history_f_, history_x_;  // the columns of ΔF and ΔX
+  std::vector<double> previous_f_, previous_applied_, accelerated_;
+};
+
+// One run of Optimize: the estimate and its cost, the steps of Gauss-Newton and of
+// Levenberg-Marquardt, the termination and the summary's iteration records.
+template <class Space, class Graph, class Cache>
+class OptimizerRun {
+ public:
+  using State = typename Space::State;
+
+  OptimizerRun(const Graph& graph, Cache& cache, const OptimizerOptions& options,
+               Clock::time_point t0, Summary* summary)
+      : options_(options),
+        t0_(t0),
+        summary_(*summary),
+        solver_(graph, cache),
+        anderson_(options.anderson_memory),
+        message_("reached max_iterations = " + std::to_string(options.max_iterations)) {
+    current_.x.resize(graph.vertices().size());
+    for (size_t i = 0; i < current_.x.size(); ++i) current_.x[i] = graph.vertices()[i].state;
+    current_.chi2 = summary->initial_chi2;
+    current_.cost = summary->initial_robust_cost;
+    best_cost_ = current_.cost;
+  }
+
+  const std::vector<State>& x() const { return current_.x; }
+  double chi2() const { return current_.chi2; }
+  double cost() const { return current_.cost; }
+  Termination termination() const { return termination_; }
+  const std::string& message() const { return message_; }
+  bool stopped() const { return stopped_; }
+
+  void Stop(Termination t, std::string why) {
+    termination_ = t;
+    message_ = std::move(why);
+    stopped_ = true;
+  }
+
+  // Gauss-Newton (Sec. 5.1, Eq. 3-9): solve HΔ = −b at x and take the step, scaled or
+  // replaced by Anderson's when that lowers the cost more. Every step is taken; when one
+  // raises the cost the best point seen is kept for RestoreBest.
+  void GaussNewtonIteration(int it) {
+    summary_.iterations = it;
+    solver_.Linearize(current_.x);
+    solver_.Damp(0.0);
+    ++summary_.factorizations;
+    std::string why;
+    if (!solver_.SolveStep(&why, &summary_.linear_solver_seconds)) {
+      Stop(Termination::kLinearSolverFailed, why);
+      return;
+    }
+    const double step = solver_.StepNorm();
+    double scale = HalveWhileCostRises();
+    scale = DoubleWhileCostFalls(scale);
+    double applied_norm = step * scale;
+    if (anderson_.enabled()) Accelerate(scale, &applied_norm);
+    if (!std::isfinite(trial_.cost)) {
+      Stop(Termination::kDiverged, "the cost became " + std::to_string(trial_.cost));
+      Record(it, 0.0, step, false);
+      return;
+    }
+    KeepBest();
+    const double previous = current_.cost;
+    std::swap(current_, trial_);
+    Record(it, 0.0, applied_norm, true);
+    if (Converged(previous, current_.cost, applied_norm, &why)) {
+      Stop(Termination::kConverged, why);
+    }
+  }
+
+  // Gauss-Newton's end: back to the best point seen, if a step left it.
+  void RestoreBest() {
+    if (best_is_current_) return;
+    current_.x.swap(best_);
+    solver_.Evaluate(current_.x, &current_.chi2, &current_.cost);
+    message_ += "; restored the best estimate seen";
+  }
+
+  // Levenberg-Marquardt's start: H at x and λ₀ = initial_lambda_factor · LambdaUnit().
+  void StartLevenbergMarquardt() {
+    solver_.Linearize(current_.x);
+    solver_.SetScaling(options_.lm_diagonal_scaling);
+    lambda_ = options_.initial_lambda_factor * solver_.LambdaUnit();
+    nu_ = 2.0;
+  }
+
+  // Levenberg-Marquardt: solve (H + λD)Δ = −b; take the step when it lowers the cost with
+  // gain ratio ρ > 0 (then relinearise), else raise λ and retry on the same H.
+  void LevenbergMarquardtIteration(int it) {
+    summary_.iterations = it;
+    solver_.Damp(lambda_);
+    ++summary_.factorizations;
+    std::string why;
+    double step = 0.0;
+    if (solver_.SolveStep(&why, &summary_.linear_solver_seconds)) {
+      step = solver_.StepNorm();
+      TryStep(1.0, &trial_);
+      const double predicted = solver_.PredictedDecrease(lambda_);
+      const double rho = (current_.cost - trial_.cost) / predicted;
+      if (std::isfinite(trial_.cost) && trial_.cost < current_.cost && rho > 0.0) {
+        AcceptLevenbergMarquardtStep(it, rho, step);
+        return;
+      }
+      // A rejected step at the noise floor: the optimum, within rounding.
+      if (std::isfinite(trial_.cost) && NearGaussNewton() &&
+          (step <= options_.step_tolerance ||
+           std::abs(trial_.cost - current_.cost) <=
+               options_.relative_chi2_tolerance * current_.cost)) {
+        Record(it, lambda_, step, false);
+        Stop(Termination::kConverged,
+             step <= options_.step_tolerance
+                 ? "rejected step " + std::to_string(step) + " <= step_tolerance"
+                 : "rejected step within relative_chi2_tolerance");
+        return;
+      }
+    }
+    Record(it, lambda_, step, false);
+    RaiseDamping();
+  }
+
+ private:
+  // An estimate and its costs.
+  struct Point {
+    std::vector<State> x;
+    double chi2 = 0.0;
+    double cost = 0.0;
+  };
+
+  // p ← x ⊕ s·Δ, evaluated.
+  void TryStep(double s, Point* p) {
+    solver_.Apply(current_.x, s, &p->x);
+    solver_.Evaluate(p->x, &p->chi2, &p->cost);
+  }
+
+  // GN: trial ← x ⊕ s·Δ with s halved while the cost rises, at most max_step_halvings
+  // times; returns s.
+  double HalveWhileCostRises() {
+    double scale = 1.0;
+    for (int h = 0;; ++h) {
+      TryStep(scale, &trial_);
+      if (!(trial_.cost > current_.cost) || h >= options_.max_step_halvings) break;
+      scale *= 0.5;
+    }
+    return scale;
+  }
+
+  // GN: after a full step that lowers the cost, s doubled while the cost falls, at most
+  // max_step_doublings times; returns s. Where GN converges only linearly (large
+  // residuals: the steps shrink by a constant ratio along one direction, torus3D), a longer
+  // step along Δ saves iterations; trying one costs an error evaluation, a small fraction
+  // of a factorisation.
+  double DoubleWhileCostFalls(double scale) {
+    if (!(scale == 1.0 && trial_.cost < current_.cost)) return scale;
+    for (int k = 0; k < options_.max_step_doublings; ++k) {
+      TryStep(2.0 * scale, &probe_);
+      if (!(probe_.cost < trial_.cost)) break;
+      scale *= 2.0;
+      std::swap(trial_, probe_);
+    }
+    return scale;
+  }
+
+  // GN: where it converges linearly (torus3D), Anderson's combination of the last steps
+  // extrapolates the slow modes; its point replaces the trial only when its cost is lower.
+  void Accelerate(double scale, double* applied_norm) {
+    const std::vector<double>& f = solver_.delta();
+    if (anderson_.Extrapolate(f)) {
+      const std::vector<double>& accelerated = anderson_.accelerated();
+      solver_.ApplyVector(current_.x, accelerated, 1.0, &probe_.x);
+      solver_.Evaluate(probe_.x, &probe_.chi2, &probe_.cost);
+      if (probe_.cost < trial_.cost) {
+        std::swap(trial_, probe_);
+        anderson_.TookAccelerated();
+        *applied_norm = MaxAbs(accelerated);
+        return;
+      }
+    }
+    anderson_.TookScaled(f, scale);
+  }
+
+  // GN: before the step to trial, remember x if it is the best point seen so far.
+  void KeepBest() {
+    if (trial_.cost <= best_cost_) {
+      best_cost_ = trial_.cost;
+      best_is_current_ = true;
+    } else if (best_is_current_) {
+      best_ = current_.x;
+      best_is_current_ = false;
+    }
+  }
+
+  // LM: moves to trial and shrinks λ; converged when the change was small and the step
+  // close to Gauss-Newton's (a heavily damped step is short and gains little wherever it
+  // is), else relinearises at the new x.
+  void AcceptLevenbergMarquardtStep(int it, double rho, double step) {
+    const double previous = current_.cost;
+    std::swap(current_, trial_);
+    ShrinkDamping(rho);
+    Record(it, lambda_, step, true);
+    std::string why;
+    if ((NearGaussNewton() || current_.cost <= options_.absolute_chi2_tolerance) &&
+        Converged(previous, current_.cost, step, &why)) {
+      Stop(Termination::kConverged, why);
+      return;
+    }
+    solver_.Linearize(current_.x);
+  }
+
+  // Nielsen's update after a step with gain ratio ρ > 0: λ ← λ·max(1/3, 1 − (2ρ − 1)³),
+  // floored (a λ that underflows would take as long to grow back); ν ← 2.
+  void ShrinkDamping(double rho) {
+    lambda_ = std::max(lambda_ * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)),
+                       1e-12 * solver_.LambdaUnit());
+    nu_ = 2.0;
+  }
+
+  // Nielsen's update after a rejected step: λ ← λ·ν, ν ← 2ν; no progress past the limit.
+  void RaiseDamping() {
+    lambda_ *= nu_;
+    nu_ *= 2.0;
+    if (lambda_ > options_.max_lambda_factor * solver_.LambdaUnit()) {
+      Stop(Termination::kNoProgress,
+           "lambda " + std::to_string(lambda_) +
+               " exceeds max_lambda_factor * max(diag H) without a step that lowers the cost");
+    }
+  }
+
+  bool NearGaussNewton() const { return lambda_ <= 1e-3 * solver_.LambdaUnit(); }
+
+  bool Converged(double previous, double current, double step, std::string* why) const {
+    std::ostringstream m;
+    if (current <= options_.absolute_chi2_tolerance) {
+      m << "cost " << current << " <= absolute_chi2_tolerance";
+    } else if (std::abs(previous - current) <= options_.relative_chi2_tolerance * previous) {
+      m << "relative cost change " << std::abs(previous - current) / previous
+        << " <= relative_chi2_tolerance";
+    } else if (step <= options_.step_tolerance) {
+      m << "step " << step << " <= step_tolerance";
+    } else {
+      return false;
+    }
+    *why = m.str();
+    return true;
+  }
+
+  void Record(int it, double lambda, double step, bool accepted) {
+    if (!options_.record_iterations) return;
+    summary_.per_iteration.push_back(
+        {it, current_.chi2, current_.cost, lambda, step, accepted, Since(t0_)});
+  }
+
+  const OptimizerOptions& options_;
+  const Clock::time_point t0_;
+  Summary& summary_;
+  Solver<Space, Graph, Cache> solver_;
+  AndersonAccelerator anderson_;
+  Point current_, trial_, probe_;
+  std::vector<State> best_;  // GN: the best point seen, while a step has left it
+  double best_cost_ = 0.0;
+  bool best_is_current_ = true;
+  double lambda_ = 0.0, nu_ = 2.0;                         // LM: the damping and its growth factor
+  Termination termination_ = Termination::kMaxIterations;  // until a Stop
+  std::string message_;
+  bool stopped_ = false;
+};
+
 }  // namespace
 
 template <class Space>
@@ -452,70 +908,7 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
   summary.symbolic_reused = cache_ != nullptr;
   if (!cache_) {
     const auto setup_start = Clock::now();
-    auto cache = std::make_unique<Cache>();
-    constexpr int D = kDof;
-    bool any_fixed = false;
-    for (const auto& v : vertices_) any_fixed |= v.fixed;
-    cache->var.assign(vertices_.size(), -1);
-    for (size_t i = 0; i < vertices_.size(); ++i) {
-      // The gauge: FIX vertices, or else the first vertex.
-      const bool fixed = any_fixed ? vertices_[i].fixed : i == 0;
-      if (!fixed) cache->var[i] = cache->num_free++;
-    }
-    const int nb = cache->num_free;
-    std::vector<std::vector<int>> above(nb);  // per block column: the block rows above
-    cache->edge_slots.resize(edges_.size());
-    cache->z_inv.resize(edges_.size());
-    for (size_t k = 0; k < edges_.size(); ++k) {
-      auto& s = cache->edge_slots[k];
-      s.a = index_.at(edges_[k].from);
-      s.b = index_.at(edges_[k].to);
-      s.va = cache->var[s.a];
-      s.vb = cache->var[s.b];
-      cache->z_inv[k] = Inverse(Space::ToState(edges_[k].measurement));
-      if (s.va >= 0 && s.vb >= 0) above[std::max(s.va, s.vb)].push_back(std::min(s.va, s.vb));
-    }
-    for (auto& a : above) {
-      std::sort(a.begin(), a.end());
-      a.erase(std::unique(a.begin(), a.end()), a.end());
-    }
-    const int n = nb * D;
-    std::vector<int> col_ptr(n + 1, 0), rows;
-    for (int j = 0; j < nb; ++j) {
-      for (int c = 0; c < D; ++c) {
-        col_ptr[j * D + c + 1] = col_ptr[j * D + c] + static_cast<int>(above[j].size()) * D + c + 1;
-      }
-    }
-    rows.resize(col_ptr[n]);
-    cache->diag_slots.resize(nb);
-    cache->diag_index.resize(n);
-    for (int j = 0; j < nb; ++j) {
-      for (int c = 0; c < D; ++c) {
-        int p = col_ptr[j * D + c];
-        for (int i : above[j]) {
-          for (int r = 0; r < D; ++r) rows[p++] = i * D + r;
-        }
-        cache->diag_slots[j][c] = p;
-        for (int r = 0; r <= c; ++r) rows[p++] = j * D + r;
-        cache->diag_index[j * D + c] = p - 1;
-      }
-    }
-    for (auto& s : cache->edge_slots) {
-      if (s.va < 0 || s.vb < 0) continue;
-      const int i = std::min(s.va, s.vb), j = std::max(s.va, s.vb);
-      const int pos = static_cast<int>(std::lower_bound(above[j].begin(), above[j].end(), i) -
-                                       above[j].begin());
-      for (int c = 0; c < D; ++c) s.off[c] = col_ptr[j * D + c] + pos * D;
-      s.a_above = s.va < s.vb;
-    }
-    cache->ordering = options.ordering;
-    if (n > 0) {
-      using internal::Ordering;
-      const Ordering ordering[] = {Ordering::kBlockAmd, Ordering::kAmd, Ordering::kMetis,
-                                   Ordering::kNesdis, Ordering::kCholmodDefault};
-      cache->cholesky.SetPattern(n, col_ptr, rows, ordering[static_cast<int>(options.ordering)], D);
-    }
-    cache_ = std::move(cache);
+    cache_ = std::make_unique<Cache>(*this, options.ordering);
     summary.setup_seconds = Since(setup_start);
   }
   if (cache_->num_free == 0 || edges_.empty()) {
@@ -523,236 +916,28 @@ Summary PoseGraph<Space>::Optimize(const OptimizerOptions& options) {
                   cache_->num_free == 0 ? "every vertex is fixed" : "the graph has no edges");
   }
 
-  Solver<Space, PoseGraph, Cache> solver(*this, *cache_);
-  std::vector<State> x(vertices_.size()), trial, probe, best;
-  for (size_t i = 0; i < vertices_.size(); ++i) x[i] = vertices_[i].state;
-  double chi2 = summary.initial_chi2, cost = summary.initial_robust_cost;
-  Termination termination = Termination::kMaxIterations;
-  std::string message = "reached max_iterations = " + std::to_string(options.max_iterations);
-  auto record = [&](int it, double lambda, double step, bool accepted) {
-    if (!options.record_iterations) return;
-    summary.per_iteration.push_back({it, chi2, cost, lambda, step, accepted, Since(t0)});
-  };
-  auto converged = [&](double previous, double current, double step, std::string* why) {
-    std::ostringstream m;
-    if (current <= options.absolute_chi2_tolerance) {
-      m << "cost " << current << " <= absolute_chi2_tolerance";
-    } else if (std::abs(previous - current) <= options.relative_chi2_tolerance * previous) {
-      m << "relative cost change " << std::abs(previous - current) / previous
-        << " <= relative_chi2_tolerance";
-    } else if (step <= options.step_tolerance) {
-      m << "step " << step << " <= step_tolerance";
-    } else {
-      return false;
-    }
-    *why = m.str();
-    return true;
-  };
-
-  if (cost <= options.absolute_chi2_tolerance) {
-    termination = Termination::kConverged;
-    message = "the initial cost is below absolute_chi2_tolerance";
+  OptimizerRun<Space, PoseGraph, Cache> run(*this, *cache_, options, t0, &summary);
+  if (run.cost() <= options.absolute_chi2_tolerance) {
+    run.Stop(Termination::kConverged, "the initial cost is below absolute_chi2_tolerance");
   } else if (options.method == Method::kGaussNewton) {
-    // Gauss-Newton (Sec. 5.1): every step is taken; when one raises the cost the best
-    // point seen is kept and restored at the end.
-    double best_cost = cost;
-    bool best_is_current = true;
-    std::deque<std::vector<double>> history_f, history_x;  // Anderson: ΔF and ΔX columns
-    std::vector<double> previous_f, previous_applied, accelerated;
-    for (int it = 1; it <= options.max_iterations; ++it) {
-      summary.iterations = it;
-      solver.Linearize(x);
-      solver.Damp(0.0);
-      ++summary.factorizations;
-      std::string why;
-      if (!solver.SolveStep(&why, &summary.linear_solver_seconds)) {
-        termination = Termination::kLinearSolverFailed;
-        message = why;
-        break;
-      }
-      const double step = solver.StepNorm();
-      double scale = 1.0, trial_chi2 = 0.0, trial_cost = 0.0;
-      for (int h = 0;; ++h) {
-        solver.Apply(x, scale, &trial);
-        solver.Evaluate(trial, &trial_chi2, &trial_cost);
-        if (!(trial_cost > cost) || h >= options.max_step_halvings) break;
-        scale *= 0.5;
-      }
-      // Where GN converges only linearly (large residuals: the steps shrink by a constant
-      // ratio along one direction, torus3D), a longer step along Δ saves iterations;
-      // trying one costs an error evaluation, a small fraction of a factorisation.
-      if (scale == 1.0 && trial_cost < cost) {
-        for (int k = 0; k < options.max_step_doublings; ++k) {
-          double probe_chi2, probe_cost;
-          solver.Apply(x, 2.0 * scale, &probe);
-          solver.Evaluate(probe, &probe_chi2, &probe_cost);
-          if (!(probe_cost < trial_cost)) break;
-          scale *= 2.0;
-          trial.swap(probe);
-          trial_chi2 = probe_chi2;
-          trial_cost = probe_cost;
-        }
-      }
-      double applied_norm = step * scale;
-      if (options.anderson_memory > 0) {
-        // Anderson acceleration (type II) of the fixed-point map x → x ⊕ Δ(x): where GN
-        // converges linearly (torus3D), a combination of the last steps extrapolates the
-        // slow modes. Increments of different iterations are added as if they lived in
-        // one tangent space (near convergence the frames differ by tiny rotations); the
-        // accelerated point is taken only when its cost is lower than the GN step's.
-        const std::vector<double>& f = solver.delta();
-        if (!previous_f.empty()) {
-          std::vector<double> df(f.size()), dx(previous_applied);
-          for (size_t i = 0; i < f.size(); ++i) df[i] = f[i] - previous_f[i];
-          history_f.push_back(std::move(df));
-          history_x.push_back(std::move(dx));
-          if (static_cast<int>(history_f.size()) > options.anderson_memory) {
-            history_f.pop_front();
-            history_x.pop_front();
-          }
-          const int m = static_cast<int>(history_f.size());
-          Eigen::MatrixXd a(m, m);
-          Eigen::VectorXd r(m);
-          auto dot = [](const std::vector<double>& u, const std::vector<double>& v) {
-            double sum = 0.0;
-            for (size_t i = 0; i < u.size(); ++i) sum += u[i] * v[i];
-            return sum;
-          };
-          for (int i = 0; i < m; ++i) {
-            r[i] = dot(history_f[i], f);
-            for (int j = 0; j <= i; ++j) a(i, j) = a(j, i) = dot(history_f[i], history_f[j]);
-          }
-          a.diagonal().array() += 1e-10 * a.trace() + 1e-300;
-          const Eigen::VectorXd gamma = a.ldlt().solve(r);
-          accelerated.assign(f.begin(), f.end());
-          for (int i = 0; i < m; ++i) {
-            for (size_t k = 0; k < f.size(); ++k) {
-              accelerated[k] -= gamma[i] * (history_x[i][k] + history_f[i][k]);
-            }
-          }
-          double probe_chi2, probe_cost;
-          solver.ApplyVector(x, accelerated, 1.0, &probe);
-          solver.Evaluate(probe, &probe_chi2, &probe_cost);
-          if (probe_cost < trial_cost) {
-            trial.swap(probe);
-            trial_chi2 = probe_chi2;
-            trial_cost = probe_cost;
-            previous_applied = accelerated;
-            applied_norm = 0.0;
-            for (double v : accelerated) applied_norm = std::max(applied_norm, std::abs(v));
-          } else {
-            previous_applied.assign(f.begin(), f.end());
-            for (double& v : previous_applied) v *= scale;
-          }
-        } else {
-          previous_applied.assign(f.begin(), f.end());
-          for (double& v : previous_applied) v *= scale;
-        }
-        previous_f.assign(f.begin(), f.end());
-      }
-      if (!std::isfinite(trial_cost)) {
-        termination = Termination::kDiverged;
-        message = "the cost became " + std::to_string(trial_cost);
-        record(it, 0.0, step, false);
-        break;
-      }
-      if (trial_cost <= best_cost) {
-        best_cost = trial_cost;
-        best_is_current = true;
-      } else if (best_is_current) {
-        best = x;
-        best_is_current = false;
-      }
-      const double previous = cost;
-      x.swap(trial);
-      chi2 = trial_chi2;
-      cost = trial_cost;
-      record(it, 0.0, applied_norm, true);
-      if (converged(previous, cost, applied_norm, &why)) {
-        termination = Termination::kConverged;
-        message = why;
-        break;
-      }
+    // Gauss-Newton (Sec. 5.1): every step taken, the best point seen kept.
+    for (int it = 1; it <= options.max_iterations && !run.stopped(); ++it) {
+      run.GaussNewtonIteration(it);
     }
-    if (!best_is_current) {
-      x.swap(best);
-      solver.Evaluate(x, &chi2, &cost);
-      message += "; restored the best estimate seen";
-    }
+    run.RestoreBest();
   } else {
-    // Levenberg-Marquardt with Nielsen's damping update: λ shrinks by
-    // max(1/3, 1 − (2ρ − 1)³) after a step with gain ratio ρ > 0, and grows by ν
-    // (doubling) after each rejected one.
-    solver.Linearize(x);
-    solver.SetScaling(options.lm_diagonal_scaling);
-    double lambda = options.initial_lambda_factor * solver.LambdaUnit();
-    double nu = 2.0;
-    for (int it = 1; it <= options.max_iterations; ++it) {
-      summary.iterations = it;
-      solver.Damp(lambda);
-      ++summary.factorizations;
-      std::string why;
-      bool accepted = false;
-      double step = 0.0;
-      if (solver.SolveStep(&why, &summary.linear_solver_seconds)) {
-        step = solver.StepNorm();
-        double trial_chi2, trial_cost;
-        solver.Apply(x, 1.0, &trial);
-        solver.Evaluate(trial, &trial_chi2, &trial_cost);
-        const double predicted = solver.PredictedDecrease(lambda);
-        const double rho = (cost - trial_cost) / predicted;
-        if (std::isfinite(trial_cost) && trial_cost < cost && rho > 0.0) {
-          accepted = true;
-          const double previous = cost;
-          x.swap(trial);
-          chi2 = trial_chi2;
-          cost = trial_cost;
-          // Floored: a λ that underflows would take as long to grow back.
-          lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3)),
-                            1e-12 * solver.LambdaUnit());
-          nu = 2.0;
-          record(it, lambda, step, true);
-          // A heavily damped step is short and gains little wherever it is: small changes
-          // mean convergence only when the step is close to Gauss-Newton's.
-          const bool near_gauss_newton = lambda <= 1e-3 * solver.LambdaUnit();
-          if ((near_gauss_newton || cost <= options.absolute_chi2_tolerance) &&
-              converged(previous, cost, step, &why)) {
-            termination = Termination::kConverged;
-            message = why;
-            break;
-          }
-          solver.Linearize(x);
-          continue;
-        }
-        // A rejected step at the noise floor: the optimum, within rounding.
-        if (std::isfinite(trial_cost) && lambda <= 1e-3 * solver.LambdaUnit() &&
-            (step <= options.step_tolerance ||
-             std::abs(trial_cost - cost) <= options.relative_chi2_tolerance * cost)) {
-          record(it, lambda, step, false);
-          termination = Termination::kConverged;
-          message = step <= options.step_tolerance
-                        ? "rejected step " + std::to_string(step) + " <= step_tolerance"
-                        : "rejected step within relative_chi2_tolerance";
-          break;
-        }
-      }
-      record(it, lambda, step, accepted);
-      lambda *= nu;
-      nu *= 2.0;
-      if (lambda > options.max_lambda_factor * solver.LambdaUnit()) {
-        termination = Termination::kNoProgress;
-        message = "lambda " + std::to_string(lambda) +
-                  " exceeds max_lambda_factor * max(diag H) without a step that lowers the cost";
-        break;
-      }
+    // Levenberg-Marquardt with Nielsen's damping update.
+    run.StartLevenbergMarquardt();
+    for (int it = 1; it <= options.max_iterations && !run.stopped(); ++it) {
+      run.LevenbergMarquardtIteration(it);
     }
   }
 
-  for (size_t i = 0; i < vertices_.size(); ++i) vertices_[i].state = x[i];
-  summary.final_chi2 = chi2;
-  summary.final_robust_cost = cost;
+  for (size_t i = 0; i < vertices_.size(); ++i) vertices_[i].state = run.x()[i];
+  summary.final_chi2 = run.chi2();
+  summary.final_robust_cost = run.cost();
   summary.factor_nonzeros = cache_->cholesky.FactorNonzeros();
-  return finish(termination, message);
+  return finish(run.termination(), run.message());
 }
 
 template class PoseGraph<Se2>;
