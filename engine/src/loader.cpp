@@ -15,8 +15,8 @@
 #include <set>
 #include <sstream>
 
-#include "navgraph/engine/graph_spec.hpp"
 #include "navgraph/base/read_file.hpp"
+#include "navgraph/engine/graph_spec.hpp"
 
 namespace navgraph::engine {
 

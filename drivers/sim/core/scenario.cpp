@@ -1,5 +1,4 @@
 #include "sim/core/scenario.hpp"
-#include "navgraph/base/read_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,6 +12,8 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "navgraph/base/read_file.hpp"
 
 namespace navgraph::sim {
 namespace {
