@@ -3,6 +3,6 @@
 find_package(OpenCV REQUIRED COMPONENTS core)
 add_executable(perception_classifier_bench perception_classifier_bench.cpp)
 target_link_libraries(perception_classifier_bench PRIVATE navgraph::perception_classifier
-  opencv_core benchmark::benchmark)
+  navgraph::perception_training opencv_core benchmark::benchmark)
 target_include_directories(perception_classifier_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 navgraph_set_target_properties(perception_classifier_bench)

@@ -15,7 +15,7 @@
 // n = 20 is a quiet street scene's clusters per revolution, 200 a crowded one.
 // items_per_second is samples scored per second.
 //
-//   Classifier/Train/<n>            HumanClassifier::Train with the default config on n
+//   Classifier/Train/<n>            TrainHumanClassifier with the default config on n
 //                                   samples (one run per repetition)
 //
 // Run: perception_classifier_bench --benchmark_filter='Classifier/(Eigen|OpenCv)'
@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "perception/svm_classifier.hpp"
+#include "perception/svm_training.hpp"
 
 namespace navgraph {
 namespace {
@@ -68,7 +69,7 @@ const Fixture& GetFixture() {
     config.gamma_grid = {1.0};
     config.folds = 2;
     Fixture f;
-    f.model = HumanClassifier::Train(Blobs(560, 2.0, 21), "bench.blobs.v1:x=342", config);
+    f.model = perception::TrainHumanClassifier(Blobs(560, 2.0, 21), "bench.blobs.v1:x=342", config);
     f.inputs = Blobs(200, 2.0, 22);
     return f;
   }();
@@ -128,7 +129,8 @@ void BM_Train(benchmark::State& state) {
   const perception::TrainingSet set = Blobs(static_cast<int>(state.range(0)), 4.0, 31);
   perception::TrainReport report;
   for (auto _ : state) {
-    HumanClassifier model = HumanClassifier::Train(set, "bench.blobs.v1:x=342", {}, &report);
+    HumanClassifier model =
+        perception::TrainHumanClassifier(set, "bench.blobs.v1:x=342", {}, &report);
     benchmark::DoNotOptimize(model);
   }
   state.counters["support_vectors"] = report.support_vectors;

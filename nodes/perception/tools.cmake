@@ -5,7 +5,8 @@ navgraph_add_library(NAME perception_tools
   SOURCES perception/tools/train_svm_command.cpp perception/tools/register_commands.cpp
   PUBLIC_LINK navgraph::cli
   PRIVATE_LINK navgraph::perception_frontend navgraph::perception_dataset
-    navgraph::perception_classifier CLI11::CLI11 nlohmann_json::nlohmann_json)
+    navgraph::perception_classifier navgraph::perception_training CLI11::CLI11
+    nlohmann_json::nlohmann_json)
 
 add_executable(perception_score perception/tools/score.cpp)
 target_link_libraries(perception_score PRIVATE navgraph::perception navgraph::perception_dataset

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "perception/curves.hpp"
+#include "perception/svm_training.hpp"
 
 namespace navgraph::perception {
 namespace {
@@ -143,7 +144,7 @@ TEST(SvmClassifierTest, InvalidConfigNamesEveryField) {
   SvmTrainConfig few;
   few.max_training_samples = 9;
   EXPECT_TRUE(Contains(Validate(few), "max_training_samples = 9")) << Validate(few);
-  EXPECT_THROW(HumanClassifier::Train(Blobs(40, 2, 4, 1), kLayout, config), std::invalid_argument);
+  EXPECT_THROW(TrainHumanClassifier(Blobs(40, 2, 4, 1), kLayout, config), std::invalid_argument);
 }
 
 TEST(SvmClassifierTest, TrainingSetValidationNamesSampleAndDimension) {
@@ -153,7 +154,7 @@ TEST(SvmClassifierTest, TrainingSetValidationNamesSampleAndDimension) {
   const std::string error = Validate(set);
   EXPECT_TRUE(Contains(error, "features[sample 5, dim 2] = nan")) << error;
   const std::string thrown =
-      MessageOf<std::invalid_argument>([&] { HumanClassifier::Train(set, kLayout, SmallGrid()); });
+      MessageOf<std::invalid_argument>([&] { TrainHumanClassifier(set, kLayout, SmallGrid()); });
   EXPECT_TRUE(Contains(thrown, "features[sample 5, dim 2]")) << thrown;
 
   TrainingSet bad = Blobs(40, 3, 4, 1);
@@ -171,14 +172,14 @@ TEST(SvmClassifierTest, TrainingSetValidationNamesSampleAndDimension) {
   EXPECT_TRUE(Contains(Validate(one_person), "persons = 1")) << Validate(one_person);
   EXPECT_THROW(one_person.Add(std::vector<float>{1.0f, 2.0f}, 0), std::invalid_argument);
   EXPECT_THROW(one_person.Add(std::vector<float>{1.0f}, 0, 3), std::invalid_argument);
-  EXPECT_THROW(HumanClassifier::Train(Blobs(40, 2, 4, 1), "", SmallGrid()), std::invalid_argument);
+  EXPECT_THROW(TrainHumanClassifier(Blobs(40, 2, 4, 1), "", SmallGrid()), std::invalid_argument);
 }
 
 TEST(SvmClassifierTest, SeparableBlobsAreLearnt) {
   const TrainingSet train = Blobs(400, 8, 6.0, 1);
   TrainReport report;
   SvmTrainConfig config = SmallGrid();
-  const HumanClassifier model = HumanClassifier::Train(train, kLayout, config, &report);
+  const HumanClassifier model = TrainHumanClassifier(train, kLayout, config, &report);
   EXPECT_GT(report.cv_auc, 0.99);
   EXPECT_EQ(report.grid.size(), 4u);
   EXPECT_EQ(report.folds, 3);
@@ -229,14 +230,14 @@ TEST(SvmClassifierTest, GridPicksTheSparsestCellWithinTheAucTolerance) {
   config.folds = 3;
   config.auc_tolerance = 0.0;
   TrainReport best;
-  HumanClassifier::Train(train, kLayout, config, &best);
+  TrainHumanClassifier(train, kLayout, config, &best);
   double max_auc = 0;
   for (const GridCell& g : best.grid) max_auc = std::max(max_auc, g.cv_auc);
   EXPECT_EQ(best.cv_auc, max_auc);
 
   config.auc_tolerance = 0.5;  // every cell qualifies
   TrainReport sparse;
-  HumanClassifier::Train(train, kLayout, config, &sparse);
+  TrainHumanClassifier(train, kLayout, config, &sparse);
   int fewest = sparse.grid.front().support_vectors;
   for (const GridCell& g : sparse.grid) fewest = std::min(fewest, g.support_vectors);
   const bool chosen_is_sparsest =
@@ -250,7 +251,7 @@ TEST(SvmClassifierTest, GridPicksTheSparsestCellWithinTheAucTolerance) {
 TEST(SvmClassifierTest, RingAroundCentreNeedsAndGetsTheRbfKernel) {
   const TrainingSet train = RingAndCentre(450, 5);
   TrainReport report;
-  const HumanClassifier model = HumanClassifier::Train(train, kLayout, SmallGrid(), &report);
+  const HumanClassifier model = TrainHumanClassifier(train, kLayout, SmallGrid(), &report);
   EXPECT_GT(report.cv_auc, 0.99);
   const TrainingSet held_out = RingAndCentre(600, 6);
   EXPECT_GE(Accuracy(model, held_out), 0.98);
@@ -274,7 +275,7 @@ TEST(SvmClassifierTest, PlattProbabilitiesAreCalibrated) {
   }
   SvmTrainConfig config = SmallGrid();
   config.c_grid = {1.0};
-  const HumanClassifier model = HumanClassifier::Train(set, kLayout, config);
+  const HumanClassifier model = TrainHumanClassifier(set, kLayout, config);
   for (float x = -1.5f; x <= 1.51f; x += 0.5f) {
     SCOPED_TRACE(x);
     EXPECT_NEAR(model.Probability(std::vector<float>{x}), 1.0 / (1.0 + std::exp(-2.0 * x)), 0.08);
@@ -289,7 +290,7 @@ TEST(SvmClassifierTest, BatchDecisionsEqualOpenCvPredict) {
   config.c_grid = {10.0};
   config.gamma_grid = {1.0};
   config.folds = 2;
-  const HumanClassifier model = HumanClassifier::Train(train, kLayout, config);
+  const HumanClassifier model = TrainHumanClassifier(train, kLayout, config);
   EXPECT_GT(model.info().support_vectors, 200);
   const TrainingSet test = Blobs(300, 342, 2.0, 22);
   const int n = static_cast<int>(test.size());
@@ -312,7 +313,7 @@ TEST(SvmClassifierTest, BatchDecisionsEqualOpenCvPredict) {
 
 TEST(SvmClassifierTest, BatchEqualsSingle) {
   const TrainingSet train = Blobs(300, 20, 3.0, 3);
-  const HumanClassifier model = HumanClassifier::Train(train, kLayout, SmallGrid());
+  const HumanClassifier model = TrainHumanClassifier(train, kLayout, SmallGrid());
   // 600 samples span three scoring blocks.
   const TrainingSet test = Blobs(600, 20, 3.0, 4);
   const int n = static_cast<int>(test.size());
@@ -329,7 +330,7 @@ TEST(SvmClassifierTest, BatchEqualsSingle) {
 }
 
 TEST(SvmClassifierTest, ScoreRejectsBadInput) {
-  const HumanClassifier model = HumanClassifier::Train(Blobs(60, 3, 4, 1), kLayout, SmallGrid());
+  const HumanClassifier model = TrainHumanClassifier(Blobs(60, 3, 4, 1), kLayout, SmallGrid());
   std::vector<float> features = {0, 0, 0, 1, 1, 1};
   std::vector<double> out(2);
   EXPECT_THROW(model.Score(features, 3, out, {}), std::invalid_argument);
@@ -353,7 +354,7 @@ TEST(SvmClassifierTest, SaveLoadKeepsDecisionsAndMetadata) {
   const TempDir dir;
   const TrainingSet train = Blobs(300, 6, 4.0, 8);
   const std::string layout = "navgraph.human_features.v1:f1=1,f2=1,f3=3";
-  const HumanClassifier model = HumanClassifier::Train(train, layout, SmallGrid());
+  const HumanClassifier model = TrainHumanClassifier(train, layout, SmallGrid());
   const TrainingSet test = Blobs(100, 6, 4.0, 9);
   const std::vector<double> expected = Decisions(model, test);
   for (const std::string name : {"model.yml", "model.yml.gz"}) {
@@ -387,20 +388,20 @@ TEST(SvmClassifierTest, SameInputsGiveByteIdenticalModels) {
   const TrainingSet train = Blobs(300, 5, 3.0, 12);
   SvmTrainConfig config = SmallGrid();
   config.seed = 42;
-  HumanClassifier::Train(train, kLayout, config).Save(dir / "a.yml");
-  HumanClassifier::Train(train, kLayout, config).Save(dir / "b.yml");
-  HumanClassifier::Train(train, kLayout, config).Save(dir / "a.yml.gz");
-  HumanClassifier::Train(train, kLayout, config).Save(dir / "b.yml.gz");
+  TrainHumanClassifier(train, kLayout, config).Save(dir / "a.yml");
+  TrainHumanClassifier(train, kLayout, config).Save(dir / "b.yml");
+  TrainHumanClassifier(train, kLayout, config).Save(dir / "a.yml.gz");
+  TrainHumanClassifier(train, kLayout, config).Save(dir / "b.yml.gz");
   EXPECT_EQ(ReadBytes(dir / "a.yml"), ReadBytes(dir / "b.yml"));
   EXPECT_EQ(ReadBytes(dir / "a.yml.gz"), ReadBytes(dir / "b.yml.gz"));
   config.seed = 43;  // other folds, other out-of-fold decisions, another Platt fit
-  HumanClassifier::Train(train, kLayout, config).Save(dir / "c.yml");
+  TrainHumanClassifier(train, kLayout, config).Save(dir / "c.yml");
   EXPECT_NE(ReadBytes(dir / "a.yml"), ReadBytes(dir / "c.yml"));
 }
 
 TEST(SvmClassifierTest, LoadRejectsWrongOrBrokenFilesNamingThem) {
   const TempDir dir;
-  const HumanClassifier model = HumanClassifier::Train(Blobs(120, 4, 4.0, 1), kLayout, SmallGrid());
+  const HumanClassifier model = TrainHumanClassifier(Blobs(120, 4, 4.0, 1), kLayout, SmallGrid());
   const std::string good = dir / "good.yml";
   model.Save(good);
   const std::string text = ReadBytes(good);
@@ -509,7 +510,7 @@ TEST(SvmClassifierTest, GroupedFoldsNeverSplitAScene) {
   config.gamma_grid = {3.0};
   config.folds = 4;
   TrainReport grouped;
-  HumanClassifier::Train(set, kLayout, config, &grouped);
+  TrainHumanClassifier(set, kLayout, config, &grouped);
   EXPECT_EQ(grouped.folds, 4);
   std::map<int, std::set<int>> folds_of_scene;
   for (std::size_t i = 0; i < grouped.cv_indices.size(); ++i) {
@@ -522,21 +523,21 @@ TEST(SvmClassifierTest, GroupedFoldsNeverSplitAScene) {
   TrainingSet ungrouped_set = set;
   ungrouped_set.groups.clear();
   TrainReport ungrouped;
-  HumanClassifier::Train(ungrouped_set, kLayout, config, &ungrouped);
+  TrainHumanClassifier(ungrouped_set, kLayout, config, &ungrouped);
   EXPECT_GT(ungrouped.cv_auc, 0.95);
 
   // Fewer scenes than folds: one fold per scene.
   TrainingSet three_scenes = set;
   for (int& g : three_scenes.groups) g = g % 3;
   TrainReport three;
-  HumanClassifier::Train(three_scenes, kLayout, config, &three);
+  TrainHumanClassifier(three_scenes, kLayout, config, &three);
   EXPECT_EQ(three.folds, 3);
 
   // Two scenes, persons in only one: a fold trains on others alone.
   TrainingSet split = set;
   for (std::size_t i = 0; i < split.size(); ++i) split.groups[i] = split.labels[i];
   const std::string error =
-      MessageOf<std::invalid_argument>([&] { HumanClassifier::Train(split, kLayout, config); });
+      MessageOf<std::invalid_argument>([&] { TrainHumanClassifier(split, kLayout, config); });
   EXPECT_TRUE(Contains(error, "fold")) << error;
 }
 
@@ -545,7 +546,7 @@ TEST(SvmClassifierTest, SubsampleIsStratifiedAndBounded) {
   SvmTrainConfig config = SmallGrid();
   config.max_training_samples = 200;
   TrainReport report;
-  const HumanClassifier model = HumanClassifier::Train(set, kLayout, config, &report);
+  const HumanClassifier model = TrainHumanClassifier(set, kLayout, config, &report);
   EXPECT_EQ(report.samples_used, 200u);
   EXPECT_EQ(report.positives_used, 50u);
   EXPECT_EQ(report.cv_indices.size(), 200u);

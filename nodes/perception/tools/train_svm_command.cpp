@@ -14,6 +14,7 @@
 #include "perception/curves.hpp"
 #include "perception/front_end.hpp"
 #include "perception/svm_classifier.hpp"
+#include "perception/svm_training.hpp"
 #include "perception/training/labelled_scans.hpp"
 
 namespace navgraph::cli {
@@ -149,7 +150,7 @@ int RunTrainSvm(const TrainSvmArgs& args) {
     config.max_training_samples = static_cast<size_t>(args.max_samples);
     perception::TrainReport report;
     const auto t0 = std::chrono::steady_clock::now();
-    const perception::HumanClassifier model = perception::HumanClassifier::Train(
+    const perception::HumanClassifier model = perception::TrainHumanClassifier(
         train.set, perception::ModelLayout(perception::FrontEndConfig().features), config, &report);
     const double train_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
