@@ -16,9 +16,11 @@ foreach(part clustering features classifier tracking obstacle_grid recognition d
   endif()
 endforeach()
 
+# One adapter file per node type (<kind>_node.cpp), registered by register.cpp.
 navgraph_add_library(NAME perception_nodes
-  SOURCES perception/ground_removal_node.cpp perception/recognition_nodes.cpp
-    perception/render_nodes.cpp perception/obstacle_grid_node.cpp
+  SOURCES perception/register.cpp perception/ground_removal_node.cpp perception/cluster_node.cpp
+    perception/svm_node.cpp perception/tracker_node.cpp perception/human_remover_node.cpp
+    perception/snapshot_node.cpp perception/obstacle_grid_node.cpp
   PUBLIC_LINK navgraph::perception navgraph::engine
   PRIVATE_LINK navgraph::perception_frontend navgraph::perception_classifier
     navgraph::perception_tracking navgraph::perception_render navgraph::perception_grid)
@@ -38,7 +40,7 @@ navgraph_add_library(NAME io_tum
   INCLUDE_DIRS ${NODES_INCLUDE})
 
 navgraph_add_library(NAME io_nodes
-  SOURCES io/cloud_nodes.cpp
+  SOURCES io/register.cpp io/cloud_source_node.cpp io/cloud_sink_node.cpp
   PUBLIC_LINK navgraph::io navgraph::engine)
 
 # Dead reckoning (paper Sec. 3) and the revolution deskew.
@@ -48,7 +50,8 @@ navgraph_add_library(NAME localization
   INCLUDE_DIRS ${NODES_INCLUDE})
 
 navgraph_add_library(NAME localization_nodes
-  SOURCES localization/deskew_node.cpp localization/dead_reckoning_node.cpp
+  SOURCES localization/register.cpp localization/deskew_node.cpp
+    localization/dead_reckoning_node.cpp
   PUBLIC_LINK navgraph::localization navgraph::engine)
 
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):

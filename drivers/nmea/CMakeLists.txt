@@ -6,5 +6,5 @@ navgraph_add_library(NAME nmea
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 
 navgraph_add_library(NAME nmea_nodes
-  SOURCES nmea_nodes.cpp
+  SOURCES register.cpp nmea_source_node.cpp
   PUBLIC_LINK navgraph::nmea navgraph::stream navgraph::engine)

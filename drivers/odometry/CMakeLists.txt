@@ -7,5 +7,5 @@ navgraph_add_library(NAME odometry
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 
 navgraph_add_library(NAME odometry_nodes
-  SOURCES odometry_nodes.cpp
+  SOURCES register.cpp wheel_source_node.cpp imu_source_node.cpp
   PUBLIC_LINK navgraph::odometry navgraph::stream navgraph::engine)

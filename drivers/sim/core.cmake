@@ -1,6 +1,6 @@
 # drivers/sim/core — the ray caster (Embree), the simulated HDL-32E, the simulator loop,
-# scenarios; sim_nodes: the drivers.sim node; sim_tools (tools/): `navgraph sim`, its log
-# writer and live server.
+# scenarios; sim_nodes: the drivers.sim node (core/sim_node.cpp); sim_tools (tools/):
+# `navgraph sim`, its log writer and live server.
 find_package(embree 3 REQUIRED CONFIG)
 
 navgraph_add_library(NAME sim_core
@@ -13,7 +13,7 @@ navgraph_add_library(NAME sim_core
   INCLUDE_DIRS ${SIM_INCLUDE})
 
 navgraph_add_library(NAME sim_nodes
-  SOURCES core/sim_nodes.cpp
+  SOURCES core/register.cpp core/sim_node.cpp
   PUBLIC_LINK navgraph::sim_core navgraph::engine)
 
 navgraph_add_library(NAME sim_tools

@@ -7,7 +7,8 @@ navgraph_add_library(NAME velodyne
   INCLUDE_DIRS ${DRIVERS_INCLUDE})
 
 navgraph_add_library(NAME velodyne_nodes
-  SOURCES velodyne_nodes.cpp
+  SOURCES register.cpp pcap_source_node.cpp udp_source_node.cpp decoder_node.cpp
+    pcap_sink_node.cpp
   PUBLIC_LINK navgraph::engine
   PRIVATE_LINK navgraph::velodyne navgraph::net
   INCLUDE_DIRS ${DRIVERS_INCLUDE})

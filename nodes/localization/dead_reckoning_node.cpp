@@ -1,7 +1,8 @@
-// Node adapter of the differential-drive dead reckoning (paper Sec. 3, drivers/odometry's
-// DeadReckoner): wheel speeds, with the gyro's yaw rate when connected, integrated into
-// the robot's pose in the odometry frame. What the tracker needs to follow people from a
-// moving robot, and the first guess of every localisation.
+// localization.dead_reckoning: the node adapter of the differential-drive dead reckoning
+// (paper Sec. 3, dead_reckoning.cpp's DeadReckoner): wheel speeds, with the gyro's yaw
+// rate when connected, integrated into the robot's pose in the odometry frame. What the
+// tracker needs to follow people from a moving robot, and the first guess of every
+// localisation.
 
 #include <cmath>
 #include <memory>
@@ -35,6 +36,10 @@ const engine::ConfigBinder<DeadReckoningConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the inputs and outputs RegisterDeadReckoningNode declares.
+constexpr int kInOdom = 0, kInImu = 1;
+constexpr int kOutPose = 0;
+
 // Serial: the pose is the integral of every sample so far.
 class DeadReckoningNode : public engine::Node {
  public:
@@ -42,8 +47,8 @@ class DeadReckoningNode : public engine::Node {
       : config_(config), reckoner_(config.track_width) {}
 
   void Process(engine::ProcessContext& ctx) override {
-    const auto odom = ctx.Input<msgs::WheelOdometry>(0);
-    const auto imu = ctx.Input<msgs::Imu>(1);
+    const auto odom = ctx.Input<msgs::WheelOdometry>(kInOdom);
+    const auto imu = ctx.Input<msgs::Imu>(kInImu);
     std::optional<double> yaw_rate;
     if (imu && std::isfinite(imu->angular_velocity[2])) yaw_rate = imu->angular_velocity[2];
     if (!reckoner_.Add(odom->header.stamp_ns, odom->left_speed, odom->right_speed, yaw_rate) &&
@@ -57,7 +62,7 @@ class DeadReckoningNode : public engine::Node {
     out->header.frame_id = config_.frame_id;
     out->pose.position = {p.x, p.y, 0.0};
     out->pose.orientation = {std::cos(p.theta / 2), 0.0, 0.0, std::sin(p.theta / 2)};
-    ctx.Emit(0, std::move(out));
+    ctx.Emit(kOutPose, std::move(out));
   }
 
  private:

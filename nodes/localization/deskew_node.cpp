@@ -1,4 +1,5 @@
-// Node adapter of the revolution deskew; the algorithm is in deskew.cpp.
+// localization.deskew: the node adapter of the revolution deskew; the algorithm is in
+// deskew.cpp.
 
 #include <cmath>
 #include <memory>
@@ -33,6 +34,10 @@ const engine::ConfigBinder<DeskewConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the inputs and outputs RegisterDeskewNode declares.
+constexpr int kInCloud = 0, kInOdom = 1, kInImu = 2;
+constexpr int kOutCloud = 0;
+
 // Joined by nearest stamp: each revolution with the odometry and gyro samples nearest
 // its stamp. The gyro's yaw rate wins over the wheels'; with neither, the cloud passes
 // unchanged.
@@ -41,11 +46,11 @@ class DeskewNode : public engine::Node {
   explicit DeskewNode(const DeskewConfig& config) : config_(config) {}
 
   void Process(engine::ProcessContext& ctx) override {
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
-    const auto odom = ctx.Input<msgs::WheelOdometry>(1);
-    const auto imu = ctx.Input<msgs::Imu>(2);
+    const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
+    const auto odom = ctx.Input<msgs::WheelOdometry>(kInOdom);
+    const auto imu = ctx.Input<msgs::Imu>(kInImu);
     if (!odom && !imu) {
-      ctx.Emit(0, cloud);  // nothing to correct with: shared, not copied
+      ctx.Emit(kOutCloud, cloud);  // nothing to correct with: shared, not copied
       return;
     }
     PlanarMotion motion;
@@ -54,7 +59,7 @@ class DeskewNode : public engine::Node {
     auto out = std::make_shared<msgs::PointCloud>(*cloud);
     const DeskewResult r = Deskew(config_, motion, out->points);
     out->header.stamp_ns += std::llround(r.reference_time * 1e9);
-    ctx.Emit(0, std::move(out));
+    ctx.Emit(kOutCloud, std::move(out));
   }
 
  private:
@@ -63,7 +68,7 @@ class DeskewNode : public engine::Node {
 
 }  // namespace
 
-void RegisterLocalizationNodes(engine::Registry& registry) {
+void RegisterDeskewNode(engine::Registry& registry) {
   engine::NodeType t;
   t.kind = "localization.deskew";
   t.summary = "Motion compensation of a LIDAR revolution with wheel odometry and gyro";
@@ -86,7 +91,6 @@ void RegisterLocalizationNodes(engine::Registry& registry) {
     return std::make_unique<DeskewNode>(Binder().Build(v));
   };
   registry.Add(std::move(t));
-  RegisterDeadReckoningNode(registry);
 }
 
 }  // namespace navgraph::localization

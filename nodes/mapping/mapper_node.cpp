@@ -1,4 +1,4 @@
-// Node adapter of the mapper (paper Sec. 5); the algorithm is mapper.cpp.
+// mapping.mapper: the node adapter of the mapper (paper Sec. 5); the algorithm is mapper.cpp.
 
 #include <chrono>
 #include <cmath>
@@ -129,6 +129,10 @@ const engine::ConfigBinder<MapperNodeConfig>& Binder() {
 using msgs::ToIsometry;
 using msgs::ToPose;
 
+// Port indices: the order of the inputs and outputs RegisterMapperNode declares.
+constexpr int kInCloud = 0, kInOdom = 1;
+constexpr int kOutPose = 0, kOutPath = 1;
+
 // Serial: the pose graph and the map are state. Inputs joined by nearest stamp: the
 // static cloud (primary) and the odometry pose of the robot's base.
 class MapperNode : public engine::Node {
@@ -151,8 +155,8 @@ class MapperNode : public engine::Node {
   }
 
   void Process(engine::ProcessContext& ctx) override {
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
-    const auto odom = ctx.Input<msgs::PoseStamped>(1);
+    const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
+    const auto odom = ctx.Input<msgs::PoseStamped>(kInOdom);
     const Eigen::Isometry3d odom_sensor = ToIsometry(odom->pose) * mount_;
     if (!odom_sensor.matrix().allFinite()) {
       throw std::runtime_error("mapping.mapper: the odometry pose at stamp " +
@@ -163,7 +167,7 @@ class MapperNode : public engine::Node {
     pose->header = cloud->header;
     pose->header.frame_id = "map";
     pose->pose = ToPose(mapper_.CurrentPose() * mount_.inverse());
-    ctx.Emit(0, std::move(pose));
+    ctx.Emit(kOutPose, std::move(pose));
     if (step.keyframe) {
       auto path = std::make_shared<msgs::Path>();
       path->header = cloud->header;
@@ -172,7 +176,7 @@ class MapperNode : public engine::Node {
         path->poses.push_back(ToPose(k.pose * mount_.inverse()));
         path->stamps_ns.push_back(k.stamp_ns);
       }
-      ctx.Emit(1, std::move(path));
+      ctx.Emit(kOutPath, std::move(path));
     }
   }
 
@@ -245,7 +249,7 @@ class MapperNode : public engine::Node {
 
 }  // namespace
 
-void RegisterMappingNodes(engine::Registry& registry) {
+void RegisterMapperNode(engine::Registry& registry) {
   engine::NodeType t;
   t.kind = "mapping.mapper";
   t.summary = "Automatic 3D map: keyframes, ICP edges, loop closure, pose graph, map (Sec. 5)";

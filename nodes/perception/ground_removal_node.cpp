@@ -1,18 +1,17 @@
-// Node adapter of the min–max ground removal (paper Sec. 4.1); the algorithm is in
-// ground_removal.cpp and knows nothing of the engine.
+// perception.ground_removal: the node adapter of the min–max ground removal (paper Sec.
+// 4.1); the algorithm is in ground_removal.cpp and knows nothing of the engine.
 
 #include <memory>
-#include <mutex>
 
 #include "navgraph/base/object_pool.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "perception/ground_removal.hpp"
+#include "perception/perception_nodes.hpp"
 #include "perception/register.hpp"
 
 namespace navgraph::perception {
 namespace {
 
-using engine::AtLeast;
 using engine::Between;
 
 const engine::ConfigBinder<GroundRemovalConfig>& Binder() {
@@ -38,6 +37,10 @@ const engine::ConfigBinder<GroundRemovalConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the inputs and outputs RegisterGroundRemovalNode declares.
+constexpr int kInCloud = 0;
+constexpr int kOutObstacles = 0, kOutGround = 1;
+
 // Pure per message, so it may run in parallel. Each call borrows a GroundRemover (and
 // its grid) from a small pool: concurrent calls never share one, and a stream of scans
 // allocates a grid per worker once instead of per scan.
@@ -46,19 +49,12 @@ class GroundRemovalNode : public engine::Node {
   explicit GroundRemovalNode(const GroundRemovalConfig& config) : config_(config) {}
 
   void Process(engine::ProcessContext& ctx) override {
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
+    const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
     const GroundRemovalResult result =
         pool_.Borrow([&] { return std::make_unique<GroundRemover>(config_); })
             ->Remove(cloud->points);
-    auto pick = [&](const std::vector<uint32_t>& indices) {
-      auto out = std::make_shared<msgs::PointCloud>();
-      out->header = cloud->header;
-      out->points.reserve(indices.size());
-      for (uint32_t i : indices) out->points.push_back(cloud->points[i]);
-      return out;
-    };
-    ctx.Emit(0, pick(result.obstacle_indices));
-    ctx.Emit(1, pick(result.ground_indices));
+    ctx.Emit(kOutObstacles, SelectPoints(*cloud, result.obstacle_indices));
+    ctx.Emit(kOutGround, SelectPoints(*cloud, result.ground_indices));
   }
 
  private:
@@ -68,7 +64,7 @@ class GroundRemovalNode : public engine::Node {
 
 }  // namespace
 
-void RegisterPerceptionNodes(engine::Registry& registry) {
+void RegisterGroundRemovalNode(engine::Registry& registry) {
   engine::NodeType t;
   t.kind = "perception.ground_removal";
   t.summary = "Min-max ground removal on a 2D grid (paper Sec. 4.1)";
@@ -86,9 +82,6 @@ void RegisterPerceptionNodes(engine::Registry& registry) {
     return std::make_unique<GroundRemovalNode>(Binder().Build(v));
   };
   registry.Add(std::move(t));
-  RegisterRecognitionNodes(registry);
-  RegisterSnapshotNode(registry);
-  RegisterObstacleGridNode(registry);
 }
 
 }  // namespace navgraph::perception

@@ -67,6 +67,10 @@ const engine::ConfigBinder<GridNodeConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the inputs and outputs RegisterObstacleGridNode declares.
+constexpr int kInCloud = 0;
+constexpr int kOutGrid = 0;
+
 // Serial: the material cue learns the robot's own surface over the revolutions.
 class ObstacleGridNode : public engine::Node {
  public:
@@ -78,7 +82,7 @@ class ObstacleGridNode : public engine::Node {
   }
 
   void Process(engine::ProcessContext& ctx) override {
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
+    const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
     builder_.Build(cloud->points, &result_);
     auto grid = std::make_shared<msgs::Grid2D>(result_.grid);
     grid->header = cloud->header;
@@ -88,7 +92,7 @@ class ObstacleGridNode : public engine::Node {
                     static_cast<unsigned long long>(cloud->header.seq));
       WriteMapServer(*grid, (std::filesystem::path(config_.map_path) / name).string());
     }
-    ctx.Emit(0, std::move(grid));
+    ctx.Emit(kOutGrid, std::move(grid));
   }
 
  private:

@@ -10,6 +10,12 @@ namespace {
 
 using engine::AtLeast;
 
+// Port indices: the order of the inputs and outputs RegisterTestNodes declares. Every test
+// type has at most one output; a sink's first input is its primary one, test.join_sink's
+// second is the one joined to it.
+constexpr int kInPrimary = 0, kInJoined = 1;
+constexpr int kOutMessages = 0;
+
 struct SourceConfig {
   int count = 10;
   double rate_hz = 10.0;  // stamps i / rate_hz (+ offset)
@@ -58,7 +64,7 @@ class CountingSource : public engine::SourceNode {
     m->header.stamp_ns = std::llround((c_.offset_s + i_ / c_.rate_hz) * 1e9);
     if constexpr (std::is_same_v<Msg, msgs::PointCloud>) m->points.resize(c_.points);
     ++i_;
-    out.Emit(0, std::move(m));
+    out.Emit(kOutMessages, std::move(m));
   }
 
   SourceConfig c_;
@@ -98,7 +104,7 @@ class Pass : public engine::Node {
  public:
   explicit Pass(PassConfig c) : c_(c) {}
   void Process(engine::ProcessContext& ctx) override {
-    auto in = ctx.Input<msgs::PointCloud>(0);
+    auto in = ctx.Input<msgs::PointCloud>(kInPrimary);
     if (static_cast<int64_t>(in->header.seq) == c_.throw_at) {
       throw std::runtime_error("bad message " + std::to_string(in->header.seq));
     }
@@ -106,7 +112,7 @@ class Pass : public engine::Node {
     if (static_cast<int64_t>(in->header.seq) == c_.slow_seq) us += c_.slow_us;
     if (us > 0) std::this_thread::sleep_for(std::chrono::microseconds(us));
     last_ = in->header;
-    ctx.Emit(0, in);
+    ctx.Emit(kOutMessages, in);
   }
   void Close(engine::Emitter& out) override {
     if (!c_.emit_on_close) return;
@@ -114,7 +120,7 @@ class Pass : public engine::Node {
     m->header = last_;
     m->header.seq += 1;
     m->header.stamp_ns += 100'000'000;
-    out.Emit(0, std::move(m));
+    out.Emit(kOutMessages, std::move(m));
   }
 
  private:
@@ -133,8 +139,8 @@ class Sink : public engine::Node {
     if (c_.delay_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(c_.delay_us));
     name_ = ctx.node_name();
     Recorder::Entry e{ctx.node_name(), ctx.header().seq, ctx.header().stamp_ns};
-    if (ctx.Has(1)) {
-      auto imu = ctx.Input<msgs::Imu>(1);
+    if (ctx.Has(kInJoined)) {
+      auto imu = ctx.Input<msgs::Imu>(kInJoined);
       e.joined_stamp_ns = imu->header.stamp_ns;
       e.joined_seq = imu->header.seq;
     }

@@ -9,8 +9,11 @@ class CommandRegistry;
 
 namespace navgraph::sim {
 
-// drivers.sim: the simulator as a source node (an in-process simulation).
+// Registers the simulator's node types: each of the functions below (register.cpp).
 void RegisterSimNodes(engine::Registry& registry);
+
+// One per node type, each defined in the adapter file named after the kind.
+void RegisterSimNode(engine::Registry& registry);  // drivers.sim: an in-process simulation
 
 // Registers the simulator's verb: sim (sim/tools/).
 void RegisterSimCommands(cli::CommandRegistry& commands);

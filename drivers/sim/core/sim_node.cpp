@@ -1,4 +1,4 @@
-// The drivers.sim source node: a scenario simulated in-process, its sensors emitted as
+// drivers.sim: a scenario simulated in-process as a source node, its sensors emitted as
 // the real drivers' source nodes emit them and its ground truth beside them. The work is
 // in the simulator library (simulator.hpp, messages.hpp), which knows nothing of the
 // engine.
@@ -38,7 +38,9 @@ const engine::ConfigBinder<SimNodeConfig>& Binder() {
   return binder;
 }
 
-enum Port { kPackets, kOdom, kImu, kFix, kPose, kLabels, kActors };
+// Port indices: the order of the outputs RegisterSimNode declares.
+constexpr int kOutPackets = 0, kOutOdom = 1, kOutImu = 2, kOutFix = 3, kOutPose = 4, kOutLabels = 5,
+              kOutActors = 6;
 
 class SimSource : public engine::SourceNode {
  public:
@@ -49,13 +51,13 @@ class SimSource : public engine::SourceNode {
     if (config_.duration >= 0) s.duration = config_.duration;
     sim_ = std::make_unique<Simulator>(std::move(s));
     MessageOutputs o;
-    o.packet = Forward<msgs::RawPacket>(kPackets);
-    o.odometry = Forward<msgs::WheelOdometry>(kOdom);
-    o.imu = Forward<msgs::Imu>(kImu);
-    o.fix = Forward<msgs::GnssFix>(kFix);
-    o.pose = Forward<msgs::PoseStamped>(kPose);
-    o.labels = Forward<msgs::PointLabels>(kLabels);
-    o.actors = Forward<msgs::Detections>(kActors);
+    o.packet = Forward<msgs::RawPacket>(kOutPackets);
+    o.odometry = Forward<msgs::WheelOdometry>(kOutOdom);
+    o.imu = Forward<msgs::Imu>(kOutImu);
+    o.fix = Forward<msgs::GnssFix>(kOutFix);
+    o.pose = Forward<msgs::PoseStamped>(kOutPose);
+    o.labels = Forward<msgs::PointLabels>(kOutLabels);
+    o.actors = Forward<msgs::Detections>(kOutActors);
     sink_ = std::make_unique<MessageSink>(*sim_, std::move(o));
     start_ = std::chrono::steady_clock::now();
   }
@@ -94,7 +96,7 @@ class SimSource : public engine::SourceNode {
 
 }  // namespace
 
-void RegisterSimNodes(engine::Registry& registry) {
+void RegisterSimNode(engine::Registry& registry) {
   engine::NodeType t;
   t.kind = "drivers.sim";
   t.summary = "The simulator in-process: a scenario's sensors and ground truth";

@@ -8,6 +8,7 @@
 
 #include "navgraph/base/atomic_file.hpp"
 #include "navgraph/engine/registry.hpp"
+#include "perception/perception_nodes.hpp"
 #include "perception/register.hpp"
 #include "perception/top_down.hpp"
 
@@ -40,6 +41,9 @@ const engine::ConfigBinder<SnapshotConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the inputs RegisterSnapshotNode declares.
+constexpr int kInCloud = 0, kInRemoved = 1, kInPeople = 2, kInGrid = 3;
+
 // Serial (counts revolutions). Files are written to a temporary name and renamed.
 class SnapshotNode : public engine::Node {
  public:
@@ -49,10 +53,10 @@ class SnapshotNode : public engine::Node {
 
   void Process(engine::ProcessContext& ctx) override {
     if (count_++ % config_.every != 0) return;
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
-    const auto removed = ctx.Input<msgs::PointCloud>(1);
-    const auto people = ctx.Input<msgs::Detections>(2);
-    const auto grid = ctx.Input<msgs::Grid2D>(3);
+    const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
+    const auto removed = ctx.Input<msgs::PointCloud>(kInRemoved);
+    const auto people = ctx.Input<msgs::Detections>(kInPeople);
+    const auto grid = ctx.Input<msgs::Grid2D>(kInGrid);
     TopDownView view;
     view.half_size = static_cast<float>(config_.half_size);
     view.resolution = static_cast<float>(config_.resolution);
@@ -63,7 +67,7 @@ class SnapshotNode : public engine::Node {
     int shown = 0;
     if (people) {
       for (const msgs::Detection& d : people->detections) {
-        const bool person = d.label == static_cast<uint16_t>(msgs::PointLabel::kPedestrian);
+        const bool person = d.label == kPedestrianLabel;
         const Rgb c = person ? Rgb{200, 0, 0} : Rgb{230, 140, 0};
         image.DrawBox(d.centroid[0], d.centroid[1], d.size[0], d.size[1], d.yaw, c, 2);
         image.DrawArrow(d.centroid[0], d.centroid[1], d.centroid[0] + d.velocity[0],

@@ -1,7 +1,7 @@
-// gnss.nmea_source and gnss.nmea_file_source: NMEA 0183 GGA/RMC lines from a socket or
-// a log file, decoded into msgs::GnssFix. The source mode is per node type in the
-// engine, so a live kind (drops the oldest fix when the graph is behind) and a replay
-// kind (never drops, deterministic) share this adapter.
+// gnss.nmea_source and its replay twin gnss.nmea_file_source: NMEA 0183 GGA/RMC lines
+// from a socket or a log file, decoded into msgs::GnssFix by decoder.cpp. The source mode
+// is per node type in the engine, so a live kind (drops the oldest fix when the graph is
+// behind) and a replay kind (never drops, deterministic) share this adapter.
 
 #include <iostream>
 #include <memory>
@@ -55,6 +55,9 @@ const engine::ConfigBinder<NmeaSourceConfig>& Binder() {
   return binder;
 }
 
+// Port indices: the order of the outputs Add declares.
+constexpr int kOutFix = 0;
+
 class NmeaSource : public engine::SourceNode {
  public:
   NmeaSource(std::string kind, NmeaSourceConfig c)
@@ -94,7 +97,8 @@ class NmeaSource : public engine::SourceNode {
   void Flush(engine::Emitter& out) override {
     fixes_.clear();
     decoder_.Flush(fixes_);
-    for (msgs::GnssFix& fix : fixes_) out.Emit(0, std::make_shared<msgs::GnssFix>(std::move(fix)));
+    for (msgs::GnssFix& fix : fixes_)
+      out.Emit(kOutFix, std::make_shared<msgs::GnssFix>(std::move(fix)));
   }
 
   void Close() override {
@@ -119,7 +123,7 @@ class NmeaSource : public engine::SourceNode {
       if (config_.pace > 0 && endpoint_.scheme == stream::Scheme::kFile) {
         pacer_.Wait(fix.header.stamp_ns, stop);
       }
-      out.Emit(0, std::make_shared<msgs::GnssFix>(std::move(fix)));
+      out.Emit(kOutFix, std::make_shared<msgs::GnssFix>(std::move(fix)));
     }
   }
 
@@ -177,7 +181,7 @@ void Add(engine::Registry& registry, const std::string& kind, bool live) {
 
 }  // namespace
 
-void RegisterGnssNodes(engine::Registry& registry) {
+void RegisterNmeaSourceNode(engine::Registry& registry) {
   Add(registry, "gnss.nmea_source", true);
   Add(registry, "gnss.nmea_file_source", false);
 }

@@ -1,13 +1,17 @@
-// io.cloud_source and io.cloud_sink: point clouds from and to files, so that a graph
-// can run on recorded scans (KITTI .bin, PCD) and leave PCD/PLY files that PCL,
-// Open3D and CloudCompare open.
+// io.cloud_source: point clouds from files, so that a graph can run on recorded scans
+// (KITTI .bin, PCD). The readers are cloud_io.cpp.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "io/cloud_io.hpp"
 #include "io/register.hpp"
@@ -19,8 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using engine::AtLeast;
 using engine::Between;
-
-// ---- io.cloud_source ---------------------------------------------------------------
 
 enum class CloudFormat { kAuto, kKitti, kPcd };
 
@@ -35,7 +37,7 @@ struct CloudSourceConfig {
   int count = -1;     // number of scans; -1 = all
 };
 
-const engine::ConfigBinder<CloudSourceConfig>& SourceBinder() {
+const engine::ConfigBinder<CloudSourceConfig>& Binder() {
   static const engine::ConfigBinder<CloudSourceConfig> binder = [] {
     engine::ConfigBinder<CloudSourceConfig> b;
     b.Required("path", &CloudSourceConfig::path,
@@ -138,6 +140,9 @@ std::vector<double> ReadTimes(const std::string& file, size_t first, size_t need
   return {times.begin() + first, times.begin() + first + needed};
 }
 
+// Port indices: the order of the outputs RegisterCloudSourceNode declares.
+constexpr int kOutCloud = 0;
+
 // A replayed source: it never drops; the engine holds it back while the graph is busy.
 class CloudSource : public engine::SourceNode {
  public:
@@ -161,7 +166,7 @@ class CloudSource : public engine::SourceNode {
     cloud->header.frame_id = config_.frame_id;
     cloud->header.seq = index;
     if (config_.pace > 0) Pace(t, stop);
-    out.Emit(0, std::move(cloud));
+    out.Emit(kOutCloud, std::move(cloud));
     return next_ < files_.size() ? engine::PollResult::kMore : engine::PollResult::kEnd;
   }
 
@@ -192,124 +197,29 @@ class CloudSource : public engine::SourceNode {
   double first_stamp_ = 0;
 };
 
-// ---- io.cloud_sink -----------------------------------------------------------------
-
-enum class FileFormat { kPcd, kPly };
-enum class SinkMode { kPerFrame, kAccumulate };
-
-struct CloudSinkConfig {
-  std::string path;  // per_frame: a directory; accumulate: the file
-  FileFormat format = FileFormat::kPcd;
-  SinkMode mode = SinkMode::kPerFrame;
-  bool binary = true;
-  std::string prefix;  // per_frame: file name prefix before the zero-padded seq
-  int every = 1;       // write every n-th cloud received (1 = all)
-};
-
-const engine::ConfigBinder<CloudSinkConfig>& SinkBinder() {
-  static const engine::ConfigBinder<CloudSinkConfig> binder = [] {
-    engine::ConfigBinder<CloudSinkConfig> b;
-    b.Required("path", &CloudSinkConfig::path,
-               "per_frame: output directory (created); accumulate: output file")
-        .Choice("format", &CloudSinkConfig::format,
-                {{"pcd", FileFormat::kPcd}, {"ply", FileFormat::kPly}}, "File format")
-        .Choice("mode", &CloudSinkConfig::mode,
-                {{"per_frame", SinkMode::kPerFrame}, {"accumulate", SinkMode::kAccumulate}},
-                "One file per message (named by header.seq), or all points in one file written at "
-                "close")
-        .Param("binary", &CloudSinkConfig::binary, "", "Binary (true) or ASCII (false) encoding")
-        .Param("prefix", &CloudSinkConfig::prefix, "", "per_frame: file name prefix")
-        .Param("every", &CloudSinkConfig::every, "",
-               "Keep every n-th cloud received, the first included (long logs: a sample)",
-               engine::Between(1, 1000000));
-    return b;
-  }();
-  return binder;
-}
-
-// Serial: it owns files. Every file is written whole and renamed into place, so what
-// is on disk is always complete; accumulate mode writes at Close, which the engine
-// also calls on Ctrl-C.
-class CloudSink : public engine::Node {
- public:
-  explicit CloudSink(CloudSinkConfig c) : config_(std::move(c)) {}
-
-  void Open() override {
-    const fs::path dir = config_.mode == SinkMode::kPerFrame ? fs::path(config_.path)
-                                                             : fs::path(config_.path).parent_path();
-    if (!dir.empty()) fs::create_directories(dir);
-  }
-
-  void Process(engine::ProcessContext& ctx) override {
-    const auto cloud = ctx.Input<msgs::PointCloud>(0);
-    if (received_++ % static_cast<uint64_t>(config_.every) != 0) return;
-    if (config_.mode == SinkMode::kAccumulate) {
-      points_.insert(points_.end(), cloud->points.begin(), cloud->points.end());
-      return;
-    }
-    char name[32];
-    std::snprintf(name, sizeof name, "%06llu", static_cast<unsigned long long>(cloud->header.seq));
-    Write(fs::path(config_.path) / (config_.prefix + name + Extension()), cloud->points);
-  }
-
-  void Close(engine::Emitter&) override {
-    if (config_.mode == SinkMode::kAccumulate) Write(config_.path, points_);
-  }
-
- private:
-  std::string Extension() const { return config_.format == FileFormat::kPcd ? ".pcd" : ".ply"; }
-  void Write(const fs::path& file, const std::vector<msgs::Point>& points) const {
-    if (config_.format == FileFormat::kPcd) {
-      WritePcd(file, points, config_.binary);
-    } else {
-      WritePly(file, points, config_.binary);
-    }
-  }
-
-  CloudSinkConfig config_;
-  std::vector<msgs::Point> points_;
-  uint64_t received_ = 0;
-};
-
 }  // namespace
 
-void RegisterIoNodes(engine::Registry& registry) {
-  {
-    engine::NodeType t;
-    t.kind = "io.cloud_source";
-    t.summary = "Point clouds from files: a KITTI .bin or PCD directory, or a list file";
-    t.description =
-        "Replays recorded scans in name order, one message per file, stamped from a times "
-        "file or a fixed rate. A replay source: it never drops, the graph holds it back.";
-    t.outputs = {engine::Port<msgs::PointCloud>("cloud", "One scan per file")};
-    t.params = SourceBinder().specs();
-    t.source_mode = engine::SourceMode::kReplay;
-    t.check = [](const engine::ParamValues& v) -> std::string {
-      const CloudSourceConfig c = SourceBinder().Build(v);
-      if (!fs::exists(c.path)) return "path '" + c.path + "' does not exist";
-      if (!c.times.empty() && !fs::is_regular_file(c.times))
-        return "times file '" + c.times + "' does not exist";
-      return "";
-    };
-    t.make_source = [](const engine::ParamValues& v) {
-      return std::make_unique<CloudSource>(SourceBinder().Build(v));
-    };
-    registry.Add(std::move(t));
-  }
-  {
-    engine::NodeType t;
-    t.kind = "io.cloud_sink";
-    t.summary = "Writes point clouds as PCD or PLY, per frame or accumulated";
-    t.description =
-        "Each file is written to a temporary name and renamed, so a file on disk is always "
-        "complete. In accumulate mode all points go to one file at close (also on Ctrl-C).";
-    t.inputs = {engine::Port<msgs::PointCloud>("cloud", "Clouds to write")};
-    t.params = SinkBinder().specs();
-    t.make_node = [](const engine::ParamValues& v) {
-      return std::make_unique<CloudSink>(SinkBinder().Build(v));
-    };
-    registry.Add(std::move(t));
-  }
+void RegisterCloudSourceNode(engine::Registry& registry) {
+  engine::NodeType t;
+  t.kind = "io.cloud_source";
+  t.summary = "Point clouds from files: a KITTI .bin or PCD directory, or a list file";
+  t.description =
+      "Replays recorded scans in name order, one message per file, stamped from a times "
+      "file or a fixed rate. A replay source: it never drops, the graph holds it back.";
+  t.outputs = {engine::Port<msgs::PointCloud>("cloud", "One scan per file")};
+  t.params = Binder().specs();
+  t.source_mode = engine::SourceMode::kReplay;
+  t.check = [](const engine::ParamValues& v) -> std::string {
+    const CloudSourceConfig c = Binder().Build(v);
+    if (!fs::exists(c.path)) return "path '" + c.path + "' does not exist";
+    if (!c.times.empty() && !fs::is_regular_file(c.times))
+      return "times file '" + c.times + "' does not exist";
+    return "";
+  };
+  t.make_source = [](const engine::ParamValues& v) {
+    return std::make_unique<CloudSource>(Binder().Build(v));
+  };
+  registry.Add(std::move(t));
 }
 
 }  // namespace navgraph::io

@@ -1,0 +1,7 @@
+#include "sim/core/register.hpp"
+
+namespace navgraph::sim {
+
+void RegisterSimNodes(engine::Registry& registry) { RegisterSimNode(registry); }
+
+}  // namespace navgraph::sim
