@@ -1,5 +1,6 @@
 # One helper for every navgraph library: alias navgraph::<name>, C++20, warnings,
-# sanitizers, install/export, navgraph::base (the shared helpers). Sources are listed explicitly by the caller.
+# sanitizers, install/export, navgraph::base (the shared helpers). Sources are listed
+# explicitly by the caller.
 function(navgraph_set_target_properties target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -58,8 +58,6 @@ void RestoreDefaultSignals() {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-const std::atomic<bool>* StopFlag() { return &g_stop_requested; }
-
 int Main(int argc, char** argv, const engine::Registry& nodes, const CommandRegistry& commands) {
   CLI::App app{"navgraph: dataflow graphs of typed nodes for robot navigation and mapping"};
   app.require_subcommand(1);
@@ -76,7 +74,7 @@ int Main(int argc, char** argv, const engine::Registry& nodes, const CommandRegi
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kOk : kUsage;
   }
-  const CommandContext context{nodes, StopFlag()};
+  const CommandContext context{nodes, &g_stop_requested};
   for (const auto& [sub, action] : actions) {
     if (*sub) return action(context);
   }

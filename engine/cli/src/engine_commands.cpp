@@ -123,7 +123,8 @@ std::optional<std::vector<navgraph::log::RecordedPort>> RecordedPorts(const ng::
   return ports;
 }
 
-int Run(const RunArgs& args, const ng::Registry& registry) {
+int Run(const RunArgs& args, const CommandContext& context) {
+  const ng::Registry& registry = context.nodes;
   const auto options = MakeLoadOptions(args.sets, args.out_dir);
   if (!options) return kUsage;
   const std::string out = options->vars.at("out");  // --set out=DIR means --out DIR
@@ -144,7 +145,7 @@ int Run(const RunArgs& args, const ng::Registry& registry) {
   run.threads = args.threads;
   run.profile = args.profile;
   run.progress = !args.quiet && ::isatty(STDERR_FILENO);
-  run.stop_flag = StopFlag();
+  run.stop_flag = context.stop;
 
   // Replay: the source nodes that have channels in the log become players.
   if (!args.replay_log.empty()) {
@@ -377,7 +378,7 @@ CommandAction SetupRun(CLI::App& run) {
   run.add_option("--duration", args->duration_s, "Replay S seconds of the log")
       ->check(CLI::NonNegativeNumber);
   run.add_flag("--loop", args->loop, "Replay the log again and again (stop with Ctrl-C)");
-  return [args](const CommandContext& context) { return Run(*args, context.nodes); };
+  return [args](const CommandContext& context) { return Run(*args, context); };
 }
 
 CommandAction SetupRecord(CLI::App& record) {
@@ -393,7 +394,7 @@ CommandAction SetupRecord(CLI::App& record) {
                   "Stop after S seconds of wall time (default: until the sources end or Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
   record.add_flag("-q,--quiet", args->quiet, "No progress line and no summary table");
-  return [args](const CommandContext& context) { return Run(*args, context.nodes); };
+  return [args](const CommandContext& context) { return Run(*args, context); };
 }
 
 CommandAction SetupInfo(CLI::App& info) {

@@ -77,11 +77,10 @@ void RegisterEngineCommands(CommandRegistry& commands);
 // a bad command line, kOk for --help).
 int Main(int argc, char** argv, const engine::Registry& nodes, const CommandRegistry& commands);
 
-// SIGINT/SIGTERM set the stop flag (a second signal a second or more later ends the
-// process at once); RestoreDefaultSignals undoes it. Commands that run until stopped
+// SIGINT/SIGTERM set CommandContext::stop (a second signal a second or more later ends
+// the process at once); RestoreDefaultSignals undoes it. Commands that run until stopped
 // (run, record, sim --live) install them around their loop.
 void InstallStopHandlers();
 void RestoreDefaultSignals();
-const std::atomic<bool>* StopFlag();
 
 }  // namespace navgraph::cli
