@@ -28,11 +28,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace navgraph::mapping;
 
-// An input problem: reported as "navgraph eval: <message>", exit 2.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -23,13 +23,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace navgraph::mapping;
 
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-struct OutputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 json IcpJson(const IcpResult& r) {
   return {{"status", ToString(r.status)},
           {"iterations", r.iterations},

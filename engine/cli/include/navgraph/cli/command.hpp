@@ -19,6 +19,7 @@
 
 #include <atomic>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,15 @@ enum ExitCode : int {
   kInvalidGraph = 3,  // the graph is invalid (every error printed)
   kOutputFailed = 4,  // an output could not be written
   kInterrupted = 130  // stopped by SIGINT/SIGTERM; every output flushed
+};
+
+// What a command's steps throw for a problem of the user's input (exit kUsage) or an
+// output it cannot write (kOutputFailed); the message names the file, line or option.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 // What a command sees when it runs.
