@@ -2,10 +2,23 @@
 # link the engine), one pair per domain. Headers are included as "<domain>/<file>.hpp".
 set(NODES_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR})
 
-navgraph_add_library(NAME perception
+# Each domain: its node library navgraph::<domain>_nodes (register.cpp, the one list of its
+# node types), then one navgraph_add_algorithm per algorithm library with its adapters and
+# its tests (cmake/NavgraphHelpers.cmake; docs/architecture.md).
+navgraph_add_domain(perception REGISTER perception/register.cpp LINK navgraph::perception
+  INCLUDE_DIRS ${NODES_INCLUDE})
+navgraph_add_domain(io REGISTER io/register.cpp LINK navgraph::io INCLUDE_DIRS ${NODES_INCLUDE})
+navgraph_add_domain(localization REGISTER localization/register.cpp LINK navgraph::localization
+  INCLUDE_DIRS ${NODES_INCLUDE})
+navgraph_add_domain(mapping REGISTER mapping/register.cpp INCLUDE_DIRS ${NODES_INCLUDE})
+
+# Min-max ground removal (paper Sec. 4.2).
+navgraph_add_algorithm(NAME perception
   SOURCES perception/ground_removal.cpp
   PUBLIC_LINK navgraph::msgs Eigen3::Eigen
-  INCLUDE_DIRS ${NODES_INCLUDE})
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  DOMAIN perception ADAPTERS perception/ground_removal_node.cpp
+  TESTS ground_removal_test.cpp)
 
 # The perception algorithms of paper Sec. 4.1-4.2, one library each (perception/*.cmake):
 # clustering and split, human features, SVM classifier, tracking and human removal,
@@ -19,43 +32,32 @@ include(perception/recognition.cmake)
 include(perception/dataset.cmake)
 include(perception/tools.cmake)
 
-# One adapter file per node type (<kind>_node.cpp), registered by register.cpp.
-navgraph_add_library(NAME perception_nodes
-  SOURCES perception/register.cpp perception/ground_removal_node.cpp perception/cluster_node.cpp
-    perception/svm_node.cpp perception/tracker_node.cpp perception/human_remover_node.cpp
-    perception/snapshot_node.cpp perception/obstacle_grid_node.cpp
-  PUBLIC_LINK navgraph::perception navgraph::engine
-  PRIVATE_LINK navgraph::perception_frontend navgraph::perception_classifier
-    navgraph::perception_tracking navgraph::perception_render navgraph::perception_grid)
-
-navgraph_add_library(NAME io
+# Point cloud files (PCD, PLY) through PCL, whose headers stay inside cloud_io.cpp.
+navgraph_add_algorithm(NAME io
   SOURCES io/cloud_io.cpp
   PUBLIC_LINK navgraph::msgs
   PRIVATE_LINK pcl_io pcl_common
-  INCLUDE_DIRS ${NODES_INCLUDE})
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  DOMAIN io ADAPTERS io/cloud_source_node.cpp io/cloud_sink_node.cpp
+  TESTS cloud_io_test.cpp TEST_LIBS pcl_io pcl_common)
 target_include_directories(navgraph_io PRIVATE ${PCL_INCLUDE_DIRS})
 
 # TUM trajectory files, Eigen only: the simulator's ground truth, the mapping's trajectory,
 # navgraph eval.
-navgraph_add_library(NAME io_tum
+navgraph_add_algorithm(NAME io_tum
   SOURCES io/tum.cpp
   PUBLIC_LINK Eigen3::Eigen
-  INCLUDE_DIRS ${NODES_INCLUDE})
-
-navgraph_add_library(NAME io_nodes
-  SOURCES io/register.cpp io/cloud_source_node.cpp io/cloud_sink_node.cpp
-  PUBLIC_LINK navgraph::io navgraph::engine)
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  TESTS mapping/tum_test.cpp)
 
 # Dead reckoning (paper Sec. 3) and the revolution deskew.
-navgraph_add_library(NAME localization
+navgraph_add_algorithm(NAME localization
   SOURCES localization/deskew.cpp localization/dead_reckoning.cpp
   PUBLIC_LINK navgraph::msgs
-  INCLUDE_DIRS ${NODES_INCLUDE})
-
-navgraph_add_library(NAME localization_nodes
-  SOURCES localization/register.cpp localization/deskew_node.cpp
-    localization/dead_reckoning_node.cpp
-  PUBLIC_LINK navgraph::localization navgraph::engine)
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  DOMAIN localization
+  ADAPTERS localization/deskew_node.cpp localization/dead_reckoning_node.cpp
+  TESTS deskew_test.cpp dead_reckoning_test.cpp TEST_LIBS navgraph::odometry)
 
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
 # the pose graph and its solver, ICP, keyframes and loop closure, the map builder,
@@ -66,7 +68,6 @@ include(mapping/slam.cmake)
 include(mapping/map.cmake)
 include(mapping/merge.cmake)
 include(mapping/eval.cmake)
-include(mapping/nodes.cmake)
 include(mapping/tools.cmake)
 
 # The composition root (register_all.hpp): every shipped node type, for the CLI and for

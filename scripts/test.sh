@@ -16,7 +16,7 @@ if [ "${NAVGRAPH_SKIP_SANITIZERS:-0}" != 1 ]; then
   mkdir -p build-asan
   asan_tests="loader_test runtime_test record_replay_test codec_test mcap_test
     velodyne_hdl32e_test velodyne_pcap_test nmea_test odometry_test
-    osm_world_test sim_scenario_test sim_lidar_test perception_svm_classifier_test grid_io_test
+    osm_world_test sim_scenario_test sim_lidar_test perception_svm_classifier_test perception_grid_io_test
     mapping_tum_test mapping_pose_graph_io_test mapping_map_builder_test mapping_keyframe_io_test"
   NAVGRAPH_BUILD_DIR=build-asan NAVGRAPH_BUILD_TARGETS="$(echo $asan_tests)" \
     bash scripts/build.sh -DNAVGRAPH_SANITIZE=address,undefined -DNAVGRAPH_BUILD_BENCH=OFF \

@@ -3,18 +3,16 @@
 # `navgraph sim`, its log writer and live server.
 find_package(embree 3 REQUIRED CONFIG)
 
-navgraph_add_library(NAME sim_core
+navgraph_add_domain(sim REGISTER core/register.cpp LINK navgraph::sim_core)
+navgraph_add_algorithm(NAME sim_core
   SOURCES core/raycast.cpp core/lidar.cpp core/ground_truth.cpp core/simulator.cpp
           core/scenario.cpp core/messages.cpp
   PUBLIC_LINK navgraph::sim_world navgraph::sim_mesh navgraph::sim_osm navgraph::sim_crowd
               navgraph::sim_robot navgraph::velodyne Eigen3::Eigen
   PRIVATE_LINK embree TBB::tbb navgraph::net navgraph::nmea navgraph::odometry yaml-cpp
                nlohmann_json::nlohmann_json
-  INCLUDE_DIRS ${SIM_INCLUDE})
-
-navgraph_add_library(NAME sim_nodes
-  SOURCES core/register.cpp core/sim_node.cpp
-  PUBLIC_LINK navgraph::sim_core navgraph::engine)
+  INCLUDE_DIRS ${SIM_INCLUDE}
+  DOMAIN sim ADAPTERS core/sim_node.cpp)
 
 navgraph_add_library(NAME sim_tools
   SOURCES tools/log_writer.cpp tools/live_server.cpp tools/sim_command.cpp

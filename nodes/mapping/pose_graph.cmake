@@ -7,9 +7,10 @@ foreach(lib cholmod suitesparseconfig amd colamd camd ccolamd)
   find_library(NAVGRAPH_${lib}_LIBRARY ${lib} REQUIRED)
   list(APPEND NAVGRAPH_CHOLMOD_LIBRARIES ${NAVGRAPH_${lib}_LIBRARY})
 endforeach()
-navgraph_add_library(NAME mapping_pose_graph
+navgraph_add_algorithm(NAME mapping_pose_graph
   SOURCES mapping/pose_graph.cpp mapping/pose_graph_solver.cpp mapping/pose_graph_io.cpp
   PUBLIC_LINK Eigen3::Eigen
   PRIVATE_LINK ${NAVGRAPH_CHOLMOD_LIBRARIES}
-  INCLUDE_DIRS ${NODES_INCLUDE})
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  TESTS mapping/pose_graph_test.cpp mapping/pose_graph_io_test.cpp)
 target_include_directories(navgraph_mapping_pose_graph SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})

@@ -1,8 +1,6 @@
-# Tests of the mapping algorithms, one file per part (nodes/mapping/<part>.cmake).
+# Tests of the mapping algorithms. Most are declared beside their library
+# (nodes/mapping/<part>.cmake, TESTS); these files hold the end-to-end ones.
 include(pose_graph.cmake)
-include(icp.cmake)
-include(slam.cmake)
-include(map.cmake)
 include(merge.cmake)
 include(eval.cmake)
 include(nodes.cmake)

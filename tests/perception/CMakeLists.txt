@@ -1,8 +1,6 @@
-# Tests of the perception algorithms, one file per part (nodes/perception/<part>.cmake).
+# Tests of the perception algorithms. Most are declared beside their library
+# (nodes/perception/<part>.cmake, TESTS); these files add what a test needs beyond it.
 include(clustering.cmake)
-include(features.cmake)
 include(classifier.cmake)
-include(tracking.cmake)
-include(obstacle_grid.cmake)
 include(recognition.cmake)
 include(nodes.cmake)

@@ -1,6 +1,3 @@
-# Euclidean clustering (against pcl::EuclideanClusterExtraction) and the cluster split.
-navgraph_add_test(euclidean_clustering_test euclidean_clustering_test.cpp
-  LIBS navgraph::perception_clustering navgraph::perception navgraph::io
-    pcl_segmentation pcl_kdtree pcl_search pcl_common)
-target_include_directories(euclidean_clustering_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-navgraph_add_test(cluster_split_test cluster_split_test.cpp LIBS navgraph::perception_clustering)
+# Euclidean clustering (against pcl::EuclideanClusterExtraction) and the cluster split:
+# declared with the library (nodes/perception/clustering.cmake).
+target_include_directories(perception_euclidean_clustering_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

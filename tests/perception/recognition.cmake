@@ -1,5 +1,4 @@
+# The recognition front end on simulated scenes: declared with the library
+# (nodes/perception/recognition.cmake).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-navgraph_add_test(recognition_test recognition_test.cpp
-  LIBS navgraph::perception_recognition navgraph::perception_frontend navgraph::perception_dataset navgraph::perception_render
-       ${OpenCV_LIBS})
-target_include_directories(recognition_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(perception_recognition_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,1 +1,0 @@
-navgraph_add_test(human_features_test human_features_test.cpp LIBS navgraph::perception_features)
