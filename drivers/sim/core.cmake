@@ -9,7 +9,7 @@ navgraph_add_algorithm(NAME sim_core
           core/scenario.cpp core/messages.cpp
   PUBLIC_LINK navgraph::sim_world navgraph::sim_mesh navgraph::sim_osm navgraph::sim_crowd
               navgraph::sim_robot navgraph::velodyne Eigen3::Eigen
-  PRIVATE_LINK embree TBB::tbb navgraph::net navgraph::nmea navgraph::odometry yaml-cpp
+  PRIVATE_LINK embree TBB::tbb navgraph::net navgraph::nmea navgraph::odometry navgraph::yaml
                nlohmann_json::nlohmann_json
   INCLUDE_DIRS ${SIM_INCLUDE}
   DOMAIN sim ADAPTERS core/sim_node.cpp)

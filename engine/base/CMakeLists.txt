@@ -3,5 +3,15 @@
 # on nothing of navgraph's and nothing outside the standard library; every navgraph library
 # links it (navgraph_add_library).
 navgraph_add_library(NAME base
-  SOURCES src/atomic_file.cpp
+  SOURCES src/atomic_file.cpp src/scalar.cpp
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# navgraph::yaml — YAML documents read into plain structs (navgraph/base/yaml_reader.hpp),
+# with the scalar grammar of navgraph/base/scalar.hpp. In the base layer; yaml-cpp only.
+navgraph_add_library(NAME yaml
+  SOURCES src/yaml_reader.cpp
+  PUBLIC_LINK yaml-cpp
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+navgraph_declare_test(base/scalar_test.cpp LIBS navgraph::base)
+navgraph_declare_test(base/yaml_reader_test.cpp LIBS navgraph::yaml Eigen3::Eigen)

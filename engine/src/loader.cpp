@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -16,6 +15,7 @@
 #include <sstream>
 
 #include "navgraph/base/read_file.hpp"
+#include "navgraph/base/scalar.hpp"
 #include "navgraph/engine/graph_spec.hpp"
 
 namespace navgraph::engine {
@@ -593,29 +593,26 @@ class Loader {
     };
     switch (spec.type) {
       case ParamType::kBool:
-        if (t == "true" || t == "yes" || t == "on") return ParamValue{true};
-        if (t == "false" || t == "no" || t == "off") return ParamValue{false};
+        if (const auto b = base::ParseBool(t)) return ParamValue{*b};
         Error(v.where, path, "expected a bool (true/false), got '" + t + "'");
         return std::nullopt;
       case ParamType::kInt: {
-        int64_t x = 0;
-        auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
-        if (ec != std::errc() || ptr != t.data() + t.size()) {
+        const auto x = base::ParseInteger(t);
+        if (!x) {
           Error(v.where, path, "expected an integer, got '" + t + "'");
           return std::nullopt;
         }
-        if (!range_check(static_cast<double>(x))) return std::nullopt;
-        return ParamValue{x};
+        if (!range_check(static_cast<double>(*x))) return std::nullopt;
+        return ParamValue{*x};
       }
       case ParamType::kDouble: {
-        double x = 0;
-        auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
-        if (ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(x)) {
+        const auto x = base::ParseNumber(t);
+        if (!x) {
           Error(v.where, path, "expected a number, got '" + t + "'");
           return std::nullopt;
         }
-        if (!range_check(x)) return std::nullopt;
-        return ParamValue{x};
+        if (!range_check(*x)) return std::nullopt;
+        return ParamValue{*x};
       }
       case ParamType::kString:
         return ParamValue{t};

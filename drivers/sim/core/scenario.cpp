@@ -14,179 +14,16 @@
 #include <stdexcept>
 
 #include "navgraph/base/read_file.hpp"
+#include "navgraph/base/yaml_reader.hpp"
 
 namespace navgraph::sim {
 namespace {
 
-// Reads the keys of one YAML map into struct fields, collecting every error.
-class Section {
- public:
-  Section(YAML::Node node, std::string path, const std::string* file,
-          const std::map<std::string, std::string>* vars, std::vector<std::string>* errors)
-      : node_(std::move(node)), path_(std::move(path)), file_(file), vars_(vars), errors_(errors) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) {
-      Error(node_, "", "expected a map of keys");
-      node_ = YAML::Node();
-    }
-  }
-
-  bool present() const { return node_ && node_.IsMap(); }
-  // The node of a key (for the line of a message), or of the section.
-  YAML::Node At(const char* key) const { return present() && node_[key] ? node_[key] : node_; }
-  bool Has(const char* key) const { return present() && node_[key]; }
-
-  template <class T>
-  void Get(const char* key, T& field) {
-    known_.insert(key);
-    if (!present() || !node_[key]) return;
-    const YAML::Node v = node_[key];
-    if constexpr (std::is_same_v<T, bool>) {
-      if (!v.IsScalar() || !ParseBool(v.Scalar(), field)) Error(v, key, "expected true or false");
-    } else if constexpr (std::is_integral_v<T>) {
-      double d = 0;
-      if (!Number(v, d) || d != std::floor(d)) return Error(v, key, "expected an integer");
-      if (d < static_cast<double>(std::numeric_limits<T>::min()) ||
-          d > static_cast<double>(std::numeric_limits<T>::max()))
-        return Error(v, key, "out of range");
-      field = static_cast<T>(d);
-    } else if constexpr (std::is_floating_point_v<T>) {
-      double d = 0;
-      if (!Number(v, d)) return Error(v, key, "expected a number");
-      field = static_cast<T>(d);
-    } else if constexpr (std::is_same_v<T, std::string>) {
-      if (!v.IsScalar()) return Error(v, key, "expected a string");
-      field = Expand(v, key, v.Scalar());
-    } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
-      std::vector<double> xs;
-      if (!Numbers(v, xs) || xs.size() != 3) return Error(v, key, "expected [x, y, z]");
-      field = Eigen::Vector3d(xs[0], xs[1], xs[2]);
-    } else {
-      static_assert(sizeof(T) == 0, "unsupported field type");
-    }
-  }
-
-  // A list of [x, y] points.
-  void GetPoints(const char* key, std::vector<Eigen::Vector2d>& out) {
-    known_.insert(key);
-    if (!present() || !node_[key]) return;
-    const YAML::Node v = node_[key];
-    if (!v.IsSequence()) return Error(v, key, "expected a list of [x, y] points");
-    out.clear();
-    for (const auto& p : v) {
-      std::vector<double> xs;
-      if (!Numbers(p, xs) || xs.size() != 2) return Error(p, key, "expected [x, y]");
-      out.emplace_back(xs[0], xs[1]);
-    }
-  }
-
-  void GetNumbers(const char* key, std::vector<double>& out) {
-    known_.insert(key);
-    if (!present() || !node_[key]) return;
-    if (!Numbers(node_[key], out)) Error(node_[key], key, "expected a list of numbers");
-  }
-
-  // A sub-map; `false` / absent gives an empty section. `enabled` says whether it is on.
-  Section Child(const char* key, bool* enabled = nullptr) {
-    known_.insert(key);
-    YAML::Node v = present() ? node_[key] : YAML::Node();
-    if (enabled && v && v.IsScalar()) {
-      bool b = true;
-      if (ParseBool(v.Scalar(), b)) {
-        *enabled = b;
-        return Section(YAML::Node(), Join(key), file_, vars_, errors_);
-      }
-    }
-    if (enabled && v) *enabled = true;
-    return Section(v, Join(key), file_, vars_, errors_);
-  }
-
-  // Reports the keys not read by Get/Child.
-  void Finish() {
-    if (!present()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.Scalar();
-      if (known_.count(k)) continue;
-      std::string list;
-      for (const auto& n : known_) list += (list.empty() ? "" : ", ") + n;
-      Error(kv.first, k, "unknown key (known here: " + list + ")");
-    }
-  }
-
-  void Error(const YAML::Node& at, const std::string& key, const std::string& message) const {
-    std::ostringstream s;
-    s << *file_;
-    if (at.Mark().line >= 0) s << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
-    const std::string where = key.empty() ? path_ : Join(key);
-    s << ": " << (where.empty() ? "" : where + ": ") << message;
-    errors_->push_back(s.str());
-  }
-
- private:
-  std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  static bool ParseBool(const std::string& s, bool& out) {
-    if (s == "true" || s == "yes" || s == "on") return out = true, true;
-    if (s == "false" || s == "no" || s == "off") return out = false, true;
-    return false;
-  }
-  static bool Number(const YAML::Node& v, double& out) {
-    if (!v.IsScalar()) return false;
-    const std::string& s = v.Scalar();
-    char* end = nullptr;
-    out = std::strtod(s.c_str(), &end);
-    return !s.empty() && end == s.c_str() + s.size() && std::isfinite(out);
-  }
-  static bool Numbers(const YAML::Node& v, std::vector<double>& out) {
-    if (!v.IsSequence()) return false;
-    out.clear();
-    for (const auto& x : v) {
-      double d = 0;
-      if (!Number(x, d)) return false;
-      out.push_back(d);
-    }
-    return true;
-  }
-  // ${NAME} (NAME = [A-Za-z_][A-Za-z0-9_]*) replaced by the variable; other text kept.
-  std::string Expand(const YAML::Node& at, const std::string& key, const std::string& s) const {
-    std::string out;
-    size_t i = 0;
-    while (i < s.size()) {
-      const size_t open = s.find("${", i);
-      if (open == std::string::npos) break;
-      const size_t close = s.find('}', open + 2);
-      const std::string name =
-          close == std::string::npos ? std::string() : s.substr(open + 2, close - open - 2);
-      const bool valid = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0])) &&
-                         std::all_of(name.begin(), name.end(), [](char c) {
-                           return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-                         });
-      if (!valid) {  // not a variable: the text stays as it is
-        out += s.substr(i, open + 2 - i);
-        i = open + 2;
-        continue;
-      }
-      out += s.substr(i, open - i);
-      const auto found = vars_->find(name);
-      if (found == vars_->end())
-        Error(at, key, "unknown variable ${" + name + "}");
-      else
-        out += found->second;
-      i = close + 1;
-    }
-    return out + s.substr(std::min(i, s.size()));
-  }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string* file_;
-  const std::map<std::string, std::string>* vars_;
-  std::vector<std::string>* errors_;
-  std::set<std::string> known_;
-};
+using base::YamlReader;
 
 #define BIND(section, object, field) section.Get(#field, object.field)
 
-void ReadCity(Section s, CityConfig& c) {
+void ReadCity(YamlReader s, CityConfig& c) {
   BIND(s, c, seed);
   BIND(s, c, name);
   BIND(s, c, blocks_x);
@@ -223,7 +60,7 @@ void ReadCity(Section s, CityConfig& c) {
   s.Finish();
 }
 
-void ReadOsm(Section s, OsmConfig& c) {
+void ReadOsm(YamlReader s, OsmConfig& c) {
   BIND(s, c, file);
   BIND(s, c, seed);
   BIND(s, c, level_height);
@@ -250,7 +87,7 @@ void ReadOsm(Section s, OsmConfig& c) {
   s.Finish();
 }
 
-void ReadProps(Section s, PropConfig& c) {
+void ReadProps(YamlReader s, PropConfig& c) {
   BIND(s, c, seed);
   BIND(s, c, tree_spacing_min);
   BIND(s, c, tree_spacing_max);
@@ -285,7 +122,7 @@ void ReadProps(Section s, PropConfig& c) {
   s.Finish();
 }
 
-void ReadMesh(Section s, MeshConfig& c) {
+void ReadMesh(YamlReader s, MeshConfig& c) {
   BIND(s, c, ground_cell);
   BIND(s, c, tile_cells);
   BIND(s, c, ground_elevation);
@@ -302,13 +139,13 @@ void ReadMesh(Section s, MeshConfig& c) {
   s.Finish();
 }
 
-void ReadRoute(Section s, RouteSpec& r) {
+void ReadRoute(YamlReader s, RouteSpec& r) {
   int kinds = 0;
   if (s.Has("auto")) {
     ++kinds;
     r.kind = RouteSpec::Kind::kAuto;
   }
-  Section a = s.Child("auto");
+  YamlReader a = s.Child("auto");
   a.Get("length", r.length);
   a.Finish();
   if (s.Has("waypoints")) {
@@ -325,7 +162,7 @@ void ReadRoute(Section s, RouteSpec& r) {
   std::vector<Eigen::Vector2d> path;
   s.GetPoints("path", path);
   if (r.kind == RouteSpec::Kind::kPath) r.points = path;
-  Section o = s.Child("options");
+  YamlReader o = s.Child("options");
   BIND(o, r.options, lateral_offset);
   BIND(o, r.options, join_tolerance);
   BIND(o, r.options, snap_distance);
@@ -339,7 +176,7 @@ void ReadRoute(Section s, RouteSpec& r) {
   s.Finish();
 }
 
-void ReadLidar(Section s, LidarConfig& c) {
+void ReadLidar(YamlReader s, LidarConfig& c) {
   BIND(s, c, calibration);
   BIND(s, c, rotation_hz);
   BIND(s, c, min_range);
@@ -431,7 +268,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   std::vector<std::string> errors;
   Scenario sc;
   sc.file = file;
-  Section top(root, "", &file, &vars, &errors);
+  YamlReader top(root, "", file, &errors, &vars);
   if (!top.present()) throw std::runtime_error(file + ": a scenario is a YAML map");
   int version = 0;
   top.Get("navgraph_scenario", version);
@@ -450,7 +287,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   top.Get("duration", sc.duration);
   top.Get("max_duration", sc.max_duration);
 
-  Section world = top.Child("world");
+  YamlReader world = top.Child("world");
   const bool procedural = world.Has("procedural"), osm = world.Has("osm");
   if (procedural && osm) world.Error(root["world"], "", "give one of procedural, osm");
   sc.world.source = osm ? WorldSpec::Source::kOsm : WorldSpec::Source::kProcedural;
@@ -462,15 +299,15 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
 
   ReadRoute(top.Child("route"), sc.route);
 
-  Section robot = top.Child("robot");
-  Section limits = robot.Child("limits");
+  YamlReader robot = top.Child("robot");
+  YamlReader limits = robot.Child("limits");
   BIND(limits, sc.limits, max_speed);
   BIND(limits, sc.limits, max_acceleration);
   BIND(limits, sc.limits, max_deceleration);
   BIND(limits, sc.limits, max_curvature);
   BIND(limits, sc.limits, max_curvature_rate);
   limits.Finish();
-  Section follower = robot.Child("follower");
+  YamlReader follower = robot.Child("follower");
   BIND(follower, sc.follower, cruise_speed);
   BIND(follower, sc.follower, lookahead);
   BIND(follower, sc.follower, max_lateral_accel);
@@ -479,7 +316,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   robot.Get("physics_step", sc.physics_step);
   robot.Finish();
 
-  Section crowd = top.Child("crowd", &sc.crowd_enabled);
+  YamlReader crowd = top.Child("crowd", &sc.crowd_enabled);
   BIND(crowd, sc.crowd, seed);
   BIND(crowd, sc.crowd, pedestrians);
   BIND(crowd, sc.crowd, near_route);
@@ -495,7 +332,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
 
   ReadLidar(top.Child("lidar"), sc.lidar);
 
-  Section wheels = top.Child("wheels");
+  YamlReader wheels = top.Child("wheels");
   BIND(wheels, sc.wheels, ticks_per_revolution);
   BIND(wheels, sc.wheels, wheel_radius);
   BIND(wheels, sc.wheels, track_width);
@@ -507,7 +344,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   wheels.Get("rate_hz", sc.wheel_rate_hz);
   wheels.Finish();
 
-  Section gyro = top.Child("gyro");
+  YamlReader gyro = top.Child("gyro");
   BIND(gyro, sc.gyro, bias);
   BIND(gyro, sc.gyro, bias_walk_sigma);
   BIND(gyro, sc.gyro, noise_sigma);
@@ -516,7 +353,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   gyro.Get("rate_hz", sc.gyro_rate_hz);
   gyro.Finish();
 
-  Section gnss = top.Child("gnss");
+  YamlReader gnss = top.Child("gnss");
   BIND(gnss, sc.gnss, talker);
   BIND(gnss, sc.gnss, rate_hz);
   BIND(gnss, sc.gnss, horizontal_sigma);
@@ -538,7 +375,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   gnss.Get("sky_range", sc.sky.max_range);
   gnss.Finish();
 
-  Section truth = top.Child("ground_truth");
+  YamlReader truth = top.Child("ground_truth");
   truth.Get("pose_rate_hz", sc.truth_rate_hz);
   truth.Get("actors_rate_hz", sc.actors_rate_hz);
   truth.Get("min_range", sc.truth_decoder.min_range);
