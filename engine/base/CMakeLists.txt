@@ -15,3 +15,4 @@ navgraph_add_library(NAME yaml
 
 navgraph_declare_test(base/scalar_test.cpp LIBS navgraph::base)
 navgraph_declare_test(base/yaml_reader_test.cpp LIBS navgraph::yaml Eigen3::Eigen)
+navgraph_declare_test(base/text_lines_test.cpp LIBS navgraph::base)

@@ -11,6 +11,7 @@
 
 #include "navgraph/base/atomic_file.hpp"
 #include "navgraph/base/read_file.hpp"
+#include "navgraph/base/text_lines.hpp"
 
 namespace navgraph::io {
 namespace {
@@ -103,15 +104,9 @@ std::string FormatTumLine(int64_t stamp_ns, const Eigen::Vector3d& t, const Eige
 
 std::vector<TrajectoryPoint> ParseTum(std::string_view text, const std::string& source) {
   std::vector<TrajectoryPoint> out;
-  size_t line_no = 0;
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    std::string_view line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (base::TextLines lines(text); lines.Next();) {
+    const std::string_view line = lines.line();
+    const size_t line_no = lines.number();
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string_view::npos || line[first] == '#') continue;
     // Fields separated by blanks or commas (evo accepts both).

@@ -10,7 +10,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "navgraph/base/angle.hpp"
 #include "navgraph/base/read_file.hpp"
+#include "navgraph/base/text_lines.hpp"
 #include "navgraph/base/violation.hpp"
 
 namespace navgraph::mapping {
@@ -61,18 +63,13 @@ int64_t Key(int64_t ix, int64_t iy) { return (ix << 32) ^ (iy & 0xFFFFFFFFll); }
 
 std::vector<ActorSample> ParseActorsCsv(std::string_view text, const std::string& source) {
   std::vector<ActorSample> out;
-  size_t pos = 0, line_no = 0;
   std::map<std::string, size_t> column;
   size_t columns = 0;
   static constexpr const char* kNeeded[] = {"stamp_ns", "id",      "kind",   "x",    "y",
                                             "z",        "heading", "height", "width"};
-  while (pos < text.size()) {
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    std::string_view line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  for (base::TextLines lines(text); lines.Next();) {
+    const std::string_view line = lines.line();
+    const size_t line_no = lines.number();
     if (line.find_first_not_of(" \t") == std::string_view::npos || line.front() == '#') continue;
     const auto fields = SplitCsv(line);
     if (columns == 0) {
@@ -182,7 +179,7 @@ DynamicPointsResult FindDynamicPoints(std::span<const Eigen::Vector3f> points,
     const uint32_t idx = it->second;
     auto& last = last_kept[idx];
     if (last != nullptr && (last->position - a.position).norm() <= config.merge_distance &&
-        std::abs(std::remainder(last->heading - a.heading, 2 * M_PI)) <= config.merge_heading &&
+        std::abs(base::WrapAngle(last->heading - a.heading)) <= config.merge_heading &&
         last->height == a.height && last->width == a.width)
       continue;
     last = &a;
