@@ -12,6 +12,9 @@ navgraph_add_domain(localization REGISTER localization/register.cpp LINK navgrap
   INCLUDE_DIRS ${NODES_INCLUDE})
 navgraph_add_domain(mapping REGISTER mapping/register.cpp INCLUDE_DIRS ${NODES_INCLUDE})
 
+# The digital map: OpenStreetMap buildings and streets in a local frame (paper Sec. 3).
+include(digital_map/digital_map.cmake)
+
 # Min-max ground removal (paper Sec. 4.2).
 navgraph_add_algorithm(NAME perception
   SOURCES perception/ground_removal.cpp

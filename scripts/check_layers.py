@@ -12,6 +12,7 @@ The layers, lowest first:
   msgs            the message types every layer shares
   base            utilities above the messages
   mcap            the MCAP file format
+  digital_map     the digital map: OpenStreetMap and raster maps in a local frame
   engine          the dataflow engine (graph, registry, runtime)
   log             recording and replay, on the engine and the MCAP format
   cli             the command line, on the engine and its logs
@@ -47,7 +48,7 @@ from pathlib import Path, PurePosixPath
 # ---------------------------------------------------------------------------------------
 
 LAYERS = (
-    "msgs", "base", "mcap", "engine", "log", "cli", "node_algorithm", "driver",
+    "msgs", "base", "mcap", "digital_map", "engine", "log", "cli", "node_algorithm", "driver",
     "node_adapter", "driver_adapter", "tool", "composition", "test",
 )
 ALL = frozenset(LAYERS)
@@ -64,6 +65,9 @@ ALLOWED = {
     "base": {"base", "msgs"},
     # The MCAP format is a file format: it knows no engine, so drivers can write it.
     "mcap": {"mcap", "base", "msgs"},
+    # The digital map is data about the world that algorithms and drivers both read (the
+    # localizer, the simulator): it knows neither of them, nor the engine.
+    "digital_map": {"digital_map", "base", "msgs"},
     # The engine includes no domain: no log, CLI, node or driver header.
     "engine": {"engine", "base", "msgs"},
     # Recording and replay sit on the engine and the MCAP format.
@@ -73,13 +77,15 @@ ALLOWED = {
     # A tool is a program: it may use every library, but not the binary's wiring.
     "tool": ALL - {"composition"},
     # A node adapter wraps its algorithms for the engine; it includes no driver.
-    "node_adapter": {"node_adapter", "node_algorithm", "engine", "log", "mcap", "base", "msgs"},
+    "node_adapter": {"node_adapter", "node_algorithm", "digital_map", "engine", "log", "mcap",
+                     "base", "msgs"},
     # A driver adapter wraps its driver for the engine; it includes no algorithm.
-    "driver_adapter": {"driver_adapter", "driver", "engine", "log", "mcap", "base", "msgs"},
+    "driver_adapter": {"driver_adapter", "driver", "digital_map", "engine", "log", "mcap", "base",
+                       "msgs"},
     # An algorithm includes no engine, log or driver header.
-    "node_algorithm": {"node_algorithm", "base", "msgs"},
+    "node_algorithm": {"node_algorithm", "digital_map", "base", "msgs"},
     # A driver includes no algorithm and no engine; it may write MCAP.
-    "driver": {"driver", "mcap", "base", "msgs"},
+    "driver": {"driver", "digital_map", "mcap", "base", "msgs"},
 }
 
 # (pattern, layer), first match wins.
@@ -102,6 +108,8 @@ RULES = [
     ("engine/cli/**", "cli"),
     # Programs that live beside the libraries they evaluate or train.
     ("{nodes,drivers}/**/{tools,eval,training,commands}/**", "tool"),
+    # The digital map (its own layer, below algorithms and drivers).
+    ("nodes/digital_map/**", "digital_map"),
     # The engine-facing files of a node library.
     ("nodes/**/{*_node,*_nodes,register}.{cpp,hpp}", "node_adapter"),
     # The engine-facing files of a driver library.

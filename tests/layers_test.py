@@ -29,6 +29,8 @@ CLEAN_TREE = {
     "nodes/perception/x_node.cpp":
         '#include "navgraph/engine/node.hpp"\n#include "perception/ground_removal.hpp"\n',
     "nodes/mapping/tools/eval_tool.cpp": '#include "perception/ground_removal.hpp"\n',
+    "nodes/digital_map/osm_file.hpp": '#pragma once\n#include "navgraph/msgs/messages.hpp"\n',
+    "nodes/digital_map/osm_file.cpp": '#include "digital_map/osm_file.hpp"\n',
     "drivers/velodyne/hdl32e.hpp": '#pragma once\n#include "navgraph/msgs/messages.hpp"\n',
     "drivers/velodyne/hdl32e.cpp": '#include "hdl32e.hpp"\n',
     "drivers/velodyne/velodyne_nodes.cpp":
@@ -41,10 +43,12 @@ ADAPTER = "nodes/perception/x_node.cpp"
 TOOL = "nodes/mapping/tools/eval_tool.cpp"
 DRIVER = "drivers/velodyne/hdl32e.cpp"
 DRIVER_ADAPTER = "drivers/velodyne/velodyne_nodes.cpp"
+DIGITAL_MAP = "nodes/digital_map/osm_file.cpp"
 
 ENGINE_HEADER = "navgraph/engine/node.hpp"
 ALGORITHM_HEADER = "perception/ground_removal.hpp"
 DRIVER_HEADER = "velodyne/hdl32e.hpp"
+DIGITAL_MAP_HEADER = "digital_map/osm_file.hpp"
 
 
 class LayersTest(unittest.TestCase):
@@ -121,7 +125,15 @@ class LayersTest(unittest.TestCase):
         self.assertIn('node_algorithm may not include "navgraph/engine/node.hpp" '
                       "(engine/include/navgraph/engine/node.hpp, layer engine)", output)
 
+    def test_digital_map_may_not_include_an_algorithm_or_a_driver(self):
+        self.assert_rejected(DIGITAL_MAP, ALGORITHM_HEADER)
+        self.assert_rejected(DIGITAL_MAP, DRIVER_HEADER)
+
     # What is allowed.
+
+    def test_algorithms_and_drivers_may_include_the_digital_map(self):
+        self.assert_accepted(ALGORITHM, DIGITAL_MAP_HEADER)
+        self.assert_accepted(DRIVER, DIGITAL_MAP_HEADER)
 
     def test_tool_may_include_the_engine_and_drivers(self):
         self.assert_accepted(TOOL, ENGINE_HEADER, DRIVER_HEADER)

@@ -1,5 +1,5 @@
-# drivers/sim/osm: the local frame (PROJ) and the OpenStreetMap world (libosmium).
-navgraph_add_test(osm_geo_test osm_geo_test.cpp LIBS navgraph::sim_osm)
+# drivers/sim/osm: the OpenStreetMap world (the reader and the frame are tested with the
+# digital map, tests/digital_map/).
 navgraph_add_test(osm_world_test osm_world_test.cpp LIBS navgraph::sim_osm)
 find_package(EXPAT REQUIRED)
 find_package(BZip2 REQUIRED)

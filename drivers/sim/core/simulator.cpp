@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "digital_map/local_frame.hpp"
 #include "navgraph/base/angle.hpp"
 #include "sim/core/raycast.hpp"
-#include "sim/osm/geo.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -103,7 +103,7 @@ struct Simulator::Impl {
   WorldMesh mesh;
   std::unique_ptr<RayCaster> caster;
   std::vector<Eigen::Vector2d> route;
-  std::unique_ptr<LocalFrame> frame;
+  std::unique_ptr<digital_map::LocalFrame> frame;
   std::unique_ptr<Crowd> crowd;
   std::unique_ptr<KinematicRobot> robot;
   std::unique_ptr<RouteFollower> follower;
@@ -200,8 +200,8 @@ Simulator::Simulator(Scenario scenario) : impl_(std::make_unique<Impl>()) {
     throw std::runtime_error(where + ": " + e.what());
   }
   if (m.route.size() < 2) throw std::runtime_error(where + ": route: fewer than 2 points");
-  m.frame =
-      std::make_unique<LocalFrame>(m.world.georeference.latitude, m.world.georeference.longitude);
+  m.frame = std::make_unique<digital_map::LocalFrame>(m.world.georeference.latitude,
+                                                      m.world.georeference.longitude);
   m.mesh = BuildWorldMesh(m.world, m.sc.world.mesh);
   m.caster = std::make_unique<RayCaster>(m.mesh);
   m.stats.triangles = m.mesh.size();
@@ -235,7 +235,7 @@ const Scenario& Simulator::scenario() const { return impl_->sc; }
 const WorldDescription& Simulator::world() const { return impl_->world; }
 const WorldMesh& Simulator::mesh() const { return impl_->mesh; }
 const std::vector<Eigen::Vector2d>& Simulator::route() const { return impl_->route; }
-const LocalFrame& Simulator::frame() const { return *impl_->frame; }
+const digital_map::LocalFrame& Simulator::frame() const { return *impl_->frame; }
 const Hdl32eSim& Simulator::lidar() const { return *impl_->lidar; }
 double Simulator::time() const { return impl_->now; }
 bool Simulator::ended() const { return impl_->ended; }

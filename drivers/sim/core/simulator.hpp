@@ -15,10 +15,10 @@
 #include <string_view>
 #include <vector>
 
+#include "digital_map/local_frame.hpp"
 #include "sim/core/lidar.hpp"
 #include "sim/crowd/crowd.hpp"
 #include "sim/mesh/mesh_builder.hpp"
-#include "sim/osm/geo.hpp"
 #include "sim/osm/osm_world.hpp"
 #include "sim/robot/robot.hpp"
 #include "sim/robot/sensors.hpp"
@@ -123,7 +123,7 @@ class Simulator {
   const WorldDescription& world() const;
   const WorldMesh& mesh() const;
   const std::vector<Eigen::Vector2d>& route() const;
-  const LocalFrame& frame() const;
+  const digital_map::LocalFrame& frame() const;
   const Hdl32eSim& lidar() const;
 
   // Simulates until simulation time t [s] or the end, whichever first; false once ended.

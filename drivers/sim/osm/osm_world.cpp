@@ -1,24 +1,5 @@
 #include "sim/osm/osm_world.hpp"
 
-// GCC 12 misreads osmium's set_user(strlen) on an inlined empty user name as an overread
-// (-Wstringop-overread, a false positive): silenced for osmium's headers only.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstringop-overread"
-#endif
-#include <osmium/area/assembler.hpp>
-#include <osmium/area/multipolygon_manager.hpp>
-#include <osmium/handler.hpp>
-#include <osmium/handler/node_locations_for_ways.hpp>
-#include <osmium/index/map/flex_mem.hpp>
-#include <osmium/io/any_input.hpp>
-#include <osmium/tags/tags_filter.hpp>
-#include <osmium/thread/pool.hpp>
-#include <osmium/visitor.hpp>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -35,9 +16,11 @@
 #include <utility>
 #include <vector>
 
+#include "digital_map/geometry.hpp"
+#include "digital_map/local_frame.hpp"
+#include "digital_map/osm_file.hpp"
 #include "navgraph/base/random.hpp"
 #include "navgraph/base/violation.hpp"
-#include "sim/osm/geo.hpp"
 
 namespace navgraph::sim {
 namespace {
@@ -82,11 +65,6 @@ std::optional<double> ParseNonNegative(std::string_view value) {
   return n;
 }
 
-std::string_view Tag(const osmium::TagList& tags, const char* key) {
-  const char* v = tags.get_value_by_key(key);
-  return v != nullptr ? std::string_view(v) : std::string_view();
-}
-
 bool IsYes(std::string_view v) { return v == "yes" || v == "true" || v == "1"; }
 
 std::string Number(double v) {
@@ -99,11 +77,9 @@ std::string Number(double v) {
 
 // ---- What the file holds, in WGS84 -----------------------------------------------------
 
-using GeoRing = std::vector<osmium::Location>;
-struct GeoPolygon {
-  GeoRing outer;
-  std::vector<GeoRing> holes;
-};
+using digital_map::GeoPolygon;
+using digital_map::GeoRing;
+using digital_map::OsmTags;
 
 struct RawBuilding {
   int64_t osm_id = 0;  // ways positive, relations negative
@@ -121,42 +97,42 @@ struct RawArea {
 struct RawRoad {
   int64_t way_id = 0;
   Road road;  // all but id, source_id, centerline
-  std::vector<osmium::Location> points;
+  std::vector<LatLon> points;
   std::vector<int64_t> node_ids;  // beside points
 };
 
 struct RawProp {
   int64_t node_id = 0;
   Prop prop;  // all but id and position
-  osmium::Location location;
+  LatLon location;
 };
 
 uint64_t SourceId(int64_t osm_id) { return static_cast<uint64_t>(osm_id); }
 
 // The building's height from its tags (Key:height, Key:building:levels), none if absent
 // or unreadable.
-std::optional<double> TaggedHeight(const osmium::TagList& tags, double level_height) {
-  if (const auto h = ParseLength(Tag(tags, "height"))) return h;
-  const auto levels = ParseNonNegative(Tag(tags, "building:levels"));
+std::optional<double> TaggedHeight(const OsmTags& tags, double level_height) {
+  if (const auto h = ParseLength(tags["height"])) return h;
+  const auto levels = ParseNonNegative(tags["building:levels"]);
   if (!levels || *levels <= 0.0) return std::nullopt;
-  const double roof = ParseNonNegative(Tag(tags, "roof:levels")).value_or(0.0);
+  const double roof = ParseNonNegative(tags["roof:levels"]).value_or(0.0);
   return (*levels + roof) * level_height;
 }
 
 // The surface of an area's tags, none if it is not one of ours.
-std::optional<Surface> AreaSurface(const osmium::TagList& tags) {
-  const std::string_view surface = Tag(tags, "surface");
-  const std::string_view landuse = Tag(tags, "landuse");
-  const std::string_view leisure = Tag(tags, "leisure");
-  const std::string_view highway = Tag(tags, "highway");
-  const std::string_view amenity = Tag(tags, "amenity");
+std::optional<Surface> AreaSurface(const OsmTags& tags) {
+  const std::string_view surface = tags["surface"];
+  const std::string_view landuse = tags["landuse"];
+  const std::string_view leisure = tags["leisure"];
+  const std::string_view highway = tags["highway"];
+  const std::string_view amenity = tags["amenity"];
   const bool grass = landuse == "grass" || landuse == "meadow" || landuse == "village_green" ||
                      leisure == "park" || leisure == "garden";
   const bool gravel_landuse = landuse == "gravel" || landuse == "quarry";
-  const bool square = Tag(tags, "place") == "square" ||
-                      (highway == "pedestrian" && IsYes(Tag(tags, "area"))) ||
-                      Tag(tags, "area:highway") == "pedestrian";
-  const std::string_view parking = Tag(tags, "parking");
+  const bool square = tags["place"] == "square" ||
+                      (highway == "pedestrian" && IsYes(tags["area"])) ||
+                      tags["area:highway"] == "pedestrian";
+  const std::string_view parking = tags["parking"];
   const bool surface_parking = amenity == "parking" && parking != "underground" &&
                                parking != "multi-storey" && parking != "rooftop";
   if (!grass && !gravel_landuse && !square && !surface_parking) return std::nullopt;
@@ -172,202 +148,137 @@ std::optional<Surface> AreaSurface(const osmium::TagList& tags) {
   return Surface::kAsphalt;  // a surface car park
 }
 
-GeoRing RingOf(const osmium::NodeRefList& ring) {
-  GeoRing out;
-  out.reserve(ring.size());
-  for (const osmium::NodeRef& n : ring) {
-    if (!out.empty() && out.back() == n.location()) continue;
-    out.push_back(n.location());
+std::optional<Prop> PropOf(const OsmTags& tags) {
+  Prop p;
+  if (tags["natural"] == "tree") {
+    p.kind = PropKind::kTree;
+    const double height = ParseLength(tags["height"]).value_or(8.0);
+    // circumference is of the trunk at 1 m, diameter_crown across the crown (Key:natural).
+    const double trunk =
+        ParseLength(tags["circumference"]).value_or(1.0) / (2.0 * std::numbers::pi);
+    const double crown = ParseLength(tags["diameter_crown"]).value_or(5.0) / 2.0;
+    p.size = {height, trunk, crown};
+  } else if (tags["highway"] == "street_lamp") {
+    p.kind = PropKind::kPole;
+    p.size = {ParseLength(tags["height"]).value_or(6.0), 0.08, 0.0};
+  } else if (tags["barrier"] == "bollard") {
+    p.kind = PropKind::kBollard;
+    p.size = {ParseLength(tags["height"]).value_or(0.9), 0.1, 0.0};
+  } else if (tags["amenity"] == "bench") {
+    p.kind = PropKind::kBench;
+    p.size = {ParseLength(tags["length"]).value_or(1.8), 0.6,
+              ParseLength(tags["height"]).value_or(0.85)};
+    // direction=* is the way the sitter faces, clockwise from north [deg].
+    if (const auto d = ParseNonNegative(tags["direction"])) {
+      p.heading = std::remainder(std::numbers::pi / 2 - *d * std::numbers::pi / 180.0,
+                                 2.0 * std::numbers::pi);
+    }
+  } else {
+    return std::nullopt;
   }
-  if (out.size() > 1 && out.front() == out.back()) out.pop_back();  // rings are not closed
-  return out;
+  return p;
 }
 
-std::vector<GeoPolygon> PolygonsOf(const osmium::Area& area) {
-  std::vector<GeoPolygon> parts;
-  for (const osmium::OuterRing& outer : area.outer_rings()) {
-    GeoPolygon p;
-    p.outer = RingOf(outer);
-    for (const osmium::InnerRing& inner : area.inner_rings(outer)) p.holes.push_back(RingOf(inner));
-    parts.push_back(std::move(p));
+// A road from a way, none for ways that are not roads here.
+std::optional<RawRoad> RoadOf(const digital_map::OsmWay& way, const OsmConfig& config) {
+  const OsmTags& tags = way.tags;
+  const std::string_view highway = tags["highway"];
+  if (highway.empty()) return std::nullopt;
+  const std::optional<RoadKind> kind = RoadKindOf(highway);
+  if (!kind || IsYes(tags["area"]) || tags["area:highway"] != "") return std::nullopt;
+  const std::string_view tunnel = tags["tunnel"];
+  if ((!tunnel.empty() && tunnel != "no") || IsYes(tags["indoor"])) return std::nullopt;
+  RawRoad raw;
+  raw.way_id = way.id;
+  raw.points = way.points;
+  raw.node_ids = way.node_ids;
+  Road& road = raw.road;
+  road.source_id = SourceId(way.id);
+  road.kind = *kind;
+  const std::string_view oneway = tags["oneway"];
+  road.oneway =
+      IsYes(oneway) || oneway == "-1" || tags["junction"] == "roundabout" || highway == "motorway";
+  if (oneway == "-1") {  // drawn against the traffic
+    std::reverse(raw.points.begin(), raw.points.end());
+    std::reverse(raw.node_ids.begin(), raw.node_ids.end());
   }
-  return parts;
+  road.lanes = ParsePositiveInt(tags["lanes"]).value_or(DefaultLanes(*kind, road.oneway));
+  const std::optional<double> width = ParseLength(tags["width"]);
+  road.lane_width = width ? *width / road.lanes : DefaultLaneWidth(*kind);
+  SidewalkSides sides = ParseSidewalk(tags["sidewalk"], *kind);
+  if (tags["sidewalk"].empty()) {  // the newer per-side scheme
+    if (const auto both = tags["sidewalk:both"]; !both.empty()) {
+      sides.left = sides.right = both == "yes";
+    }
+    if (const auto left = tags["sidewalk:left"]; !left.empty()) sides.left = left == "yes";
+    if (const auto right = tags["sidewalk:right"]; !right.empty()) sides.right = right == "yes";
+  }
+  // Road has one sidewalk width for both sides (world.hpp): a road with a sidewalk on
+  // one side gets it on both.
+  std::optional<double> sidewalk_width = ParseLength(tags["sidewalk:width"]);
+  if (!sidewalk_width) sidewalk_width = ParseLength(tags["sidewalk:both:width"]);
+  road.sidewalk_width =
+      (sides.left || sides.right) ? sidewalk_width.value_or(config.sidewalk_width) : 0.0;
+  road.sidewalk_left = sides.left;
+  road.sidewalk_right = sides.right;
+  road.kerb_height = config.kerb_height;
+  return raw;
 }
 
-// Collects what LoadOsmWorld keeps in one pass (the second of the two: relations were read
-// by the MultipolygonManager in the first).
-class Collector : public osmium::handler::Handler {
- public:
-  explicit Collector(const OsmConfig& config) : config_(config) {}
-
-  void node(const osmium::Node& node) {
-    ++objects;
-    if (!node.location().valid()) return;
-    const osmium::TagList& tags = node.tags();
-    if (tags.empty()) return;
-    if (Tag(tags, "highway") == "crossing") crossing_nodes[node.id()] = node.location();
-    std::optional<Prop> prop = PropOf(tags);
-    if (prop) props.push_back({node.id(), *prop, node.location()});
-  }
-
-  void way(const osmium::Way& way) {
-    ++objects;
-    const osmium::TagList& tags = way.tags();
-    const std::string_view highway = Tag(tags, "highway");
-    if (highway.empty()) return;
-    const std::optional<RoadKind> kind = RoadKindOf(highway);
-    if (!kind || IsYes(Tag(tags, "area")) || Tag(tags, "area:highway") != "") return;
-    const std::string_view tunnel = Tag(tags, "tunnel");
-    if ((!tunnel.empty() && tunnel != "no") || IsYes(Tag(tags, "indoor"))) return;
-    RawRoad raw;
-    raw.way_id = way.id();
-    for (const osmium::NodeRef& n : way.nodes()) {
-      if (!n.location().valid()) continue;  // a node the extract lacks
-      if (!raw.points.empty() && raw.points.back() == n.location()) continue;
-      raw.points.push_back(n.location());
-      raw.node_ids.push_back(n.ref());
-    }
-    if (raw.points.size() < 2) return;
-    if (Tag(tags, "footway") == "crossing" || Tag(tags, "cycleway") == "crossing") {
-      for (size_t i = 0; i < raw.points.size(); ++i) {
-        crossing_way_nodes.emplace(raw.node_ids[i], raw.points[i]);
-      }
-    }
-    Road& road = raw.road;
-    road.source_id = SourceId(way.id());
-    road.kind = *kind;
-    const std::string_view oneway = Tag(tags, "oneway");
-    road.oneway = IsYes(oneway) || oneway == "-1" || Tag(tags, "junction") == "roundabout" ||
-                  highway == "motorway";
-    if (oneway == "-1") {  // drawn against the traffic
-      std::reverse(raw.points.begin(), raw.points.end());
-      std::reverse(raw.node_ids.begin(), raw.node_ids.end());
-    }
-    road.lanes = ParsePositiveInt(Tag(tags, "lanes")).value_or(DefaultLanes(*kind, road.oneway));
-    const std::optional<double> width = ParseLength(Tag(tags, "width"));
-    road.lane_width = width ? *width / road.lanes : DefaultLaneWidth(*kind);
-    SidewalkSides sides = ParseSidewalk(Tag(tags, "sidewalk"), *kind);
-    if (Tag(tags, "sidewalk").empty()) {  // the newer per-side scheme
-      if (const auto both = Tag(tags, "sidewalk:both"); !both.empty()) {
-        sides.left = sides.right = both == "yes";
-      }
-      if (const auto left = Tag(tags, "sidewalk:left"); !left.empty()) sides.left = left == "yes";
-      if (const auto right = Tag(tags, "sidewalk:right"); !right.empty()) {
-        sides.right = right == "yes";
-      }
-    }
-    // Road has one sidewalk width for both sides (world.hpp): a road with a sidewalk on
-    // one side gets it on both.
-    std::optional<double> sidewalk_width = ParseLength(Tag(tags, "sidewalk:width"));
-    if (!sidewalk_width) sidewalk_width = ParseLength(Tag(tags, "sidewalk:both:width"));
-    road.sidewalk_width =
-        (sides.left || sides.right) ? sidewalk_width.value_or(config_.sidewalk_width) : 0.0;
-    road.sidewalk_left = sides.left;
-    road.sidewalk_right = sides.right;
-    road.kerb_height = config_.kerb_height;
-    roads.push_back(std::move(raw));
-  }
-
-  void relation(const osmium::Relation&) { ++objects; }
-
-  // Closed ways and multipolygon relations assembled by the MultipolygonManager.
-  void area(const osmium::Area& area) {
-    const osmium::TagList& tags = area.tags();
-    const int64_t osm_id = area.from_way() ? area.orig_id() : -area.orig_id();
-    const std::string_view building = Tag(tags, "building");
-    if (!building.empty() && building != "no") {
-      RawBuilding b;
-      b.osm_id = osm_id;
-      b.parts = PolygonsOf(area);
-      if (const auto h = TaggedHeight(tags, config_.level_height)) {
-        b.height = *h;
-        b.height_from_tags = true;
-      } else {
-        b.height = SeededHeight(config_, SourceId(osm_id));
-      }
-      buildings.push_back(std::move(b));
-      return;
-    }
-    if (const std::optional<Surface> surface = AreaSurface(tags)) {
-      areas.push_back({osm_id, *surface, PolygonsOf(area)});
-    }
-  }
-
-  uint64_t objects = 0;
+// What LoadOsmWorld keeps of the file, with the tags interpreted.
+struct Collected {
   std::vector<RawBuilding> buildings;
   std::vector<RawArea> areas;
   std::vector<RawRoad> roads;
   std::vector<RawProp> props;
-  std::map<int64_t, osmium::Location> crossing_nodes;      // highway=crossing
-  std::map<int64_t, osmium::Location> crossing_way_nodes;  // nodes of footway=crossing
-
- private:
-  static std::optional<Prop> PropOf(const osmium::TagList& tags) {
-    Prop p;
-    if (Tag(tags, "natural") == "tree") {
-      p.kind = PropKind::kTree;
-      const double height = ParseLength(Tag(tags, "height")).value_or(8.0);
-      // circumference is of the trunk at 1 m, diameter_crown across the crown (Key:natural).
-      const double trunk =
-          ParseLength(Tag(tags, "circumference")).value_or(1.0) / (2.0 * std::numbers::pi);
-      const double crown = ParseLength(Tag(tags, "diameter_crown")).value_or(5.0) / 2.0;
-      p.size = {height, trunk, crown};
-    } else if (Tag(tags, "highway") == "street_lamp") {
-      p.kind = PropKind::kPole;
-      p.size = {ParseLength(Tag(tags, "height")).value_or(6.0), 0.08, 0.0};
-    } else if (Tag(tags, "barrier") == "bollard") {
-      p.kind = PropKind::kBollard;
-      p.size = {ParseLength(Tag(tags, "height")).value_or(0.9), 0.1, 0.0};
-    } else if (Tag(tags, "amenity") == "bench") {
-      p.kind = PropKind::kBench;
-      p.size = {ParseLength(Tag(tags, "length")).value_or(1.8), 0.6,
-                ParseLength(Tag(tags, "height")).value_or(0.85)};
-      // direction=* is the way the sitter faces, clockwise from north [deg].
-      if (const auto d = ParseNonNegative(Tag(tags, "direction"))) {
-        p.heading = std::remainder(std::numbers::pi / 2 - *d * std::numbers::pi / 180.0,
-                                   2.0 * std::numbers::pi);
-      }
-    } else {
-      return std::nullopt;
-    }
-    return p;
-  }
-
-  const OsmConfig& config_;
+  std::map<int64_t, LatLon> crossing_nodes;      // highway=crossing
+  std::map<int64_t, LatLon> crossing_way_nodes;  // nodes of footway=crossing
 };
+
+Collected Interpret(const digital_map::OsmData& data, const OsmConfig& config) {
+  Collected out;
+  for (const digital_map::OsmNode& node : data.nodes) {
+    if (node.tags["highway"] == "crossing") out.crossing_nodes[node.id] = node.location;
+    if (std::optional<Prop> prop = PropOf(node.tags))
+      out.props.push_back({node.id, *prop, node.location});
+  }
+  for (const digital_map::OsmWay& way : data.ways) {
+    std::optional<RawRoad> raw = RoadOf(way, config);
+    if (!raw) continue;
+    if (way.tags["footway"] == "crossing" || way.tags["cycleway"] == "crossing") {
+      for (size_t i = 0; i < way.points.size(); ++i)
+        out.crossing_way_nodes.emplace(way.node_ids[i], way.points[i]);
+    }
+    out.roads.push_back(std::move(*raw));
+  }
+  // Closed ways and multipolygon relations assembled by the reader.
+  for (const digital_map::OsmArea& area : data.areas) {
+    const std::string_view building = area.tags["building"];
+    if (!building.empty() && building != "no") {
+      RawBuilding b;
+      b.osm_id = area.id;
+      b.parts = area.parts;
+      if (const auto h = TaggedHeight(area.tags, config.level_height)) {
+        b.height = *h;
+        b.height_from_tags = true;
+      } else {
+        b.height = SeededHeight(config, SourceId(area.id));
+      }
+      out.buildings.push_back(std::move(b));
+      continue;
+    }
+    if (const std::optional<Surface> surface = AreaSurface(area.tags))
+      out.areas.push_back({area.id, *surface, area.parts});
+  }
+  return out;
+}
 
 // ---- Geometry in the local frame -------------------------------------------------------
 
 using Ring = std::vector<Eigen::Vector2d>;
 
-double SignedArea(const Ring& ring) {
-  double a = 0.0;
-  for (size_t i = 0, n = ring.size(); i < n; ++i) {
-    const Eigen::Vector2d& p = ring[i];
-    const Eigen::Vector2d& q = ring[(i + 1) % n];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
-}
-
-// The area centroid of a ring (its vertex mean for a degenerate one).
-Eigen::Vector2d Centroid(const Ring& ring) {
-  const double a = SignedArea(ring);
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  if (std::abs(a) < 1e-12) {
-    for (const auto& p : ring) c += p;
-    return c / static_cast<double>(ring.size());
-  }
-  // Relative to the first vertex, so large coordinates do not cancel.
-  const Eigen::Vector2d o = ring.front();
-  for (size_t i = 0, n = ring.size(); i < n; ++i) {
-    const Eigen::Vector2d p = ring[i] - o;
-    const Eigen::Vector2d q = ring[(i + 1) % n] - o;
-    const double cross = p.x() * q.y() - q.x() * p.y();
-    c += (p + q) * cross;
-  }
-  return o + c / (6.0 * a);
-}
+using digital_map::Centroid;
+using digital_map::SignedArea;
 
 struct Rect {
   Eigen::Vector2d min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
@@ -446,9 +357,7 @@ class Projector {
  public:
   explicit Projector(const LocalFrame& frame) : frame_(frame) {}
 
-  Eigen::Vector2d operator()(const osmium::Location& l) const {
-    return frame_.Forward(l.lat(), l.lon());
-  }
+  Eigen::Vector2d operator()(const LatLon& l) const { return frame_.Forward(l.lat, l.lon); }
 
   // The ring in metres, oriented counter-clockwise (ccw) or clockwise; empty if it has
   // fewer than 3 distinct vertices or no area.
@@ -483,9 +392,9 @@ class Projector {
 
 // A crossing at every candidate node that lies on a carriageway (a road that is not
 // pedestrian): across the widest such road there, as long as its carriageway is wide.
-std::vector<std::pair<int64_t, Crossing>> FindCrossings(const Collector& data,
+std::vector<std::pair<int64_t, Crossing>> FindCrossings(const Collected& data,
                                                         const Projector& project) {
-  std::map<int64_t, osmium::Location> candidates = data.crossing_nodes;
+  std::map<int64_t, LatLon> candidates = data.crossing_nodes;
   candidates.insert(data.crossing_way_nodes.begin(), data.crossing_way_nodes.end());
   // The best road at each candidate: (road index, point index).
   std::map<int64_t, std::pair<size_t, size_t>> best;
@@ -519,34 +428,17 @@ std::vector<std::pair<int64_t, Crossing>> FindCrossings(const Collector& data,
   return out;
 }
 
-void CheckReadable(const std::string& file) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) {
-    throw std::runtime_error("OSM file '" + file + "' does not exist");
-  }
-  if (std::filesystem::is_directory(file, ec)) {
-    throw std::runtime_error("OSM file '" + file + "' is a directory");
-  }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error("OSM file '" + file + "' cannot be opened for reading");
-}
-
 // The centre of the data read, for a file without a header box and a config without
 // bbox or origin.
-LatLon DataCentre(const Collector& data) {
-  osmium::Box box;
-  for (const auto& b : data.buildings)
-    for (const auto& p : b.parts)
-      for (const auto& l : p.outer) box.extend(l);
-  for (const auto& a : data.areas)
-    for (const auto& p : a.parts)
-      for (const auto& l : p.outer) box.extend(l);
-  for (const auto& r : data.roads)
-    for (const auto& l : r.points) box.extend(l);
-  for (const auto& p : data.props) box.extend(p.location);
-  if (!box.valid()) return {};
-  return {(box.bottom_left().lat() + box.top_right().lat()) / 2,
-          (box.bottom_left().lon() + box.top_right().lon()) / 2};
+LatLon DataCentre(const Collected& data) {
+  digital_map::OsmData kept;  // only what is kept counts
+  for (const auto& b : data.buildings) kept.areas.push_back({b.osm_id, b.parts, {}});
+  for (const auto& a : data.areas) kept.areas.push_back({a.osm_id, a.parts, {}});
+  for (const auto& r : data.roads) kept.ways.push_back({r.way_id, r.points, {}, {}});
+  for (const auto& p : data.props) kept.nodes.push_back({p.node_id, p.location, {}});
+  const std::optional<LatLonBox> box = digital_map::DataBox(kept);
+  if (!box) return {};
+  return {(box->min_lat + box->max_lat) / 2, (box->min_lon + box->max_lon) / 2};
 }
 
 }  // namespace
@@ -708,48 +600,8 @@ std::string Validate(const OsmConfig& config) {
 
 WorldDescription LoadOsmWorld(const OsmConfig& config) {
   if (const std::string e = Validate(config); !e.empty()) throw std::invalid_argument(e);
-  CheckReadable(config.file);
-
-  Collector data(config);
-  osmium::Box header_box;
-  using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
-  try {
-    // Our own decoding pool rather than osmium's process-wide one: no threads outlive
-    // the call.
-    osmium::thread::Pool pool(1);
-    const osmium::io::File file(config.file);
-    // Pass 1: the multipolygon relations and the ways they need (osmium's
-    // MultipolygonManager); pass 2: everything, with node locations on the ways.
-    osmium::area::Assembler::config_type assembler_config;
-    osmium::TagsFilter filter{false};
-    for (const char* key : {"building", "landuse", "leisure", "place", "amenity", "highway",
-                            "area:highway", "surface"}) {
-      filter.add_rule(true, osmium::TagMatcher{key});
-    }
-    osmium::area::MultipolygonManager<osmium::area::Assembler> manager{assembler_config, filter};
-    {
-      osmium::io::Reader relations(file, osmium::osm_entity_bits::relation, pool);
-      osmium::apply(relations, manager);
-      relations.close();
-    }
-    manager.prepare_for_lookup();
-
-    Index index;
-    osmium::handler::NodeLocationsForWays<Index> locations{index};
-    locations.ignore_errors();  // extracts cut ways at their border: keep what is there
-    osmium::io::Reader reader(file, osmium::osm_entity_bits::object, pool);
-    header_box = reader.header().box();
-    osmium::apply(
-        reader, locations, data,
-        manager.handler([&data](osmium::memory::Buffer&& buffer) { osmium::apply(buffer, data); }));
-    reader.close();
-  } catch (const std::exception& e) {
-    throw std::runtime_error("OSM file '" + config.file + "': " + e.what());
-  }
-  if (data.objects == 0) {
-    throw std::runtime_error("OSM file '" + config.file +
-                             "' holds no OSM nodes, ways or relations (is it an OSM file?)");
-  }
+  const digital_map::OsmData file = digital_map::ReadOsmFile(config.file);
+  Collected data = Interpret(file, config);
 
   LatLon origin;
   if (config.origin) {
@@ -757,9 +609,9 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
   } else if (config.bbox) {
     origin = {(config.bbox->min_lat + config.bbox->max_lat) / 2,
               (config.bbox->min_lon + config.bbox->max_lon) / 2};
-  } else if (header_box.valid()) {
-    origin = {(header_box.bottom_left().lat() + header_box.top_right().lat()) / 2,
-              (header_box.bottom_left().lon() + header_box.top_right().lon()) / 2};
+  } else if (file.header_box) {
+    origin = {(file.header_box->min_lat + file.header_box->max_lat) / 2,
+              (file.header_box->min_lon + file.header_box->max_lon) / 2};
   } else {
     origin = DataCentre(data);
   }

@@ -2,9 +2,10 @@
 
 // A WorldDescription (sim/world/world.hpp) from OpenStreetMap: buildings with heights,
 // roads with lanes and sidewalks, crossings, ground areas and props, read from an .osm
-// (XML) or .osm.pbf file with libosmium and projected into a local transverse Mercator
-// frame (geo.hpp). What the tags mean follows the OSM wiki (Key:building, Key:height,
-// Key:building:levels, Key:highway, Key:lanes, Key:sidewalk, Tag:highway=crossing).
+// (XML) or .osm.pbf file by the digital map's OSM reader (digital_map/osm_file.hpp) and
+// projected into its local transverse Mercator frame (digital_map/local_frame.hpp). What
+// the tags mean follows the OSM wiki (Key:building, Key:height, Key:building:levels,
+// Key:highway, Key:lanes, Key:sidewalk, Tag:highway=crossing).
 //
 // Not read: min_height / building:min_level and building:part (a building is one prism
 // from the ground), roof shapes, layers and bridges (everything lies on z = 0). Roads in
@@ -18,22 +19,15 @@
 #include <string>
 #include <string_view>
 
+#include "digital_map/local_frame.hpp"
 #include "sim/world/world.hpp"
 
 namespace navgraph::sim {
 
-// A WGS84 box [deg].
-struct LatLonBox {
-  double min_lat = 0.0;
-  double min_lon = 0.0;
-  double max_lat = 0.0;
-  double max_lon = 0.0;
-};
-
-struct LatLon {
-  double lat = 0.0;  // [deg]
-  double lon = 0.0;  // [deg]
-};
+// The digital map's geodesy (nodes/digital_map/local_frame.hpp).
+using digital_map::LatLon;
+using digital_map::LatLonBox;
+using digital_map::LocalFrame;
 
 struct OsmConfig {
   // The OSM file: .osm (XML), .osm.pbf, also .osm.bz2 / .osm.gz / .opl.

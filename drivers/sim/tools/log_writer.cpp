@@ -8,12 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "digital_map/local_frame.hpp"
 #include "io/tum.hpp"
 #include "navgraph/engine/node.hpp"
 #include "navgraph/log/recorder.hpp"
 #include "net/pcap_file.hpp"
 #include "sim/core/messages.hpp"
-#include "sim/osm/geo.hpp"
 #include "sim/world/render.hpp"
 
 namespace navgraph::sim {

@@ -10,6 +10,8 @@
 #include <limits>
 #include <vector>
 
+#include "digital_map/geometry.hpp"
+
 namespace navgraph::sim::geom {
 
 using Ring = std::vector<Eigen::Vector2d>;
@@ -18,26 +20,10 @@ inline double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
-// Shoelace area: positive for a counter-clockwise ring.
-inline double SignedArea(const Ring& ring) {
-  double a = 0.0;
-  for (size_t i = 0, n = ring.size(); i < n; ++i) a += Cross(ring[i], ring[(i + 1) % n]);
-  return 0.5 * a;
-}
-
-// Even-odd point-in-ring test (a point on the boundary may go either way).
-inline bool PointInRing(const Eigen::Vector2d& p, const Ring& ring) {
-  bool inside = false;
-  for (size_t i = 0, n = ring.size(), j = n - 1; i < n; j = i++) {
-    const Eigen::Vector2d& a = ring[i];
-    const Eigen::Vector2d& b = ring[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      inside = !inside;
-    }
-  }
-  return inside;
-}
+// The digital map's (digital_map/geometry.hpp): SignedArea (positive for a counter-clockwise
+// ring) and PointInRing (even-odd; a point on the boundary may go either way).
+using digital_map::PointInRing;
+using digital_map::SignedArea;
 
 inline double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
                                    const Eigen::Vector2d& b, double* t_out = nullptr) {

@@ -1,12 +1,26 @@
 #pragma once
 
-// The local metric frame of a world (x east, y north, metres) and WGS84, with PROJ.
+// WGS84 positions and the local metric frame of a map (x east, y north, metres), with PROJ:
+// the frame of the digital map, the simulator's worlds and every map-frame pose.
 
 #include <Eigen/Core>
 #include <memory>
 #include <string>
 
-namespace navgraph::sim {
+namespace navgraph::digital_map {
+
+struct LatLon {
+  double lat = 0.0;  // [deg]
+  double lon = 0.0;  // [deg]
+};
+
+// A WGS84 box [deg].
+struct LatLonBox {
+  double min_lat = 0.0;
+  double min_lon = 0.0;
+  double max_lat = 0.0;
+  double max_lon = 0.0;
+};
 
 // Thread-compatible: each frame owns its PROJ context and transform, so frames on
 // different threads are independent, but one frame must not be used from two threads at
@@ -34,4 +48,4 @@ class LocalFrame {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace navgraph::sim
+}  // namespace navgraph::digital_map

@@ -1,4 +1,4 @@
-#include "sim/osm/geo.hpp"
+#include "digital_map/local_frame.hpp"
 
 #include <proj.h>
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace navgraph::sim {
+namespace navgraph::digital_map {
 namespace {
 
 // The shortest decimal text that reads back as the same double, so the PROJ string
@@ -101,4 +101,4 @@ Eigen::Vector2d LocalFrame::Inverse(const Eigen::Vector2d& xy) const {
   return {out.lp.phi, out.lp.lam};  // normalised: lam = longitude, phi = latitude
 }
 
-}  // namespace navgraph::sim
+}  // namespace navgraph::digital_map

@@ -1,12 +1,12 @@
+#include "digital_map/local_frame.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 #include <utility>
 
-#include "sim/osm/geo.hpp"
-
-namespace navgraph::sim {
+namespace navgraph::digital_map {
 namespace {
 
 TEST(LocalFrame, OriginMapsToZeroAndNamesItsProjection) {
@@ -91,4 +91,4 @@ TEST(LocalFrame, UnprojectablePointThrowsWithPROJsMessage) {
 }
 
 }  // namespace
-}  // namespace navgraph::sim
+}  // namespace navgraph::digital_map
