@@ -13,12 +13,14 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 
 navgraph_add_algorithm(NAME digital_map
   SOURCES digital_map/local_frame.cpp digital_map/osm_file.cpp digital_map/digital_map.cpp
-    digital_map/model_image.cpp digital_map/walls.cpp
+    digital_map/model_image.cpp digital_map/walls.cpp digital_map/osm_writer.cpp
+    digital_map/map_errors.cpp
   PUBLIC_LINK Eigen3::Eigen
   PRIVATE_LINK PROJ::proj EXPAT::EXPAT BZip2::BZip2 ZLIB::ZLIB Threads::Threads opencv_core
     opencv_imgproc
   INCLUDE_DIRS ${NODES_INCLUDE}
   TESTS digital_map/local_frame_test.cpp digital_map/osm_file_test.cpp
-    digital_map/digital_map_test.cpp digital_map/model_image_test.cpp)
+    digital_map/digital_map_test.cpp digital_map/model_image_test.cpp
+    digital_map/map_errors_test.cpp)
 target_include_directories(navgraph_digital_map SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR}
   ${OpenCV_INCLUDE_DIRS})

@@ -7,10 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
 
+#include "digital_map/digital_map.hpp"
+#include "digital_map/geometry.hpp"
 #include "navgraph/log/codec.hpp"
 #include "navgraph/log/mcap.hpp"
 #include "net/pcap_file.hpp"
@@ -61,9 +64,9 @@ class SimRun : public testing::Test {
 fs::path* SimRun::dir_ = nullptr;
 
 TEST_F(SimRun, WritesTheLogAndTheGroundTruth) {
-  for (const char* f :
-       {"sensors.mcap", "lidar.pcap", "world.png", "summary.json", "ground_truth/trajectory.tum",
-        "ground_truth/lidar.tum", "ground_truth/actors.csv", "ground_truth/world.json"})
+  for (const char* f : {"sensors.mcap", "lidar.pcap", "world.png", "summary.json",
+                        "digital_map.osm", "ground_truth/trajectory.tum", "ground_truth/lidar.tum",
+                        "ground_truth/actors.csv", "ground_truth/world.json"})
     EXPECT_TRUE(fs::is_regular_file(*dir_ / f)) << f;
   log::McapReader reader(*dir_ / "sensors.mcap");
   EXPECT_TRUE(reader.complete());
@@ -84,6 +87,53 @@ TEST_F(SimRun, WritesTheLogAndTheGroundTruth) {
   const auto datagrams = net::ReadUdpDatagrams((*dir_ / "lidar.pcap").string());
   EXPECT_EQ(datagrams.size(), counts["/lidar/packets"]);
   for (const auto& d : datagrams) ASSERT_EQ(d.payload.size(), velodyne::kPacketBytes);
+}
+
+TEST_F(SimRun, TheDigitalMapIsTheWorldsBuildingsAndStreets) {
+  // The small scenario's map is exact: every building and road, in the world's frame.
+  Simulator sim(Small());
+  digital_map::DigitalMapConfig config;
+  config.file = (*dir_ / "digital_map.osm").string();
+  config.origin =
+      digital_map::LatLon{sim.world().georeference.latitude, sim.world().georeference.longitude};
+  const digital_map::DigitalMap map = digital_map::LoadDigitalMap(config);
+  ASSERT_EQ(map.buildings.size(), sim.world().buildings.size());
+  EXPECT_EQ(map.streets.size(), sim.world().roads.size());
+  // Buildings with courtyards are multipolygons, read after the plain ways: match each by
+  // its centroid, then compare the vertices.
+  double worst = 0;
+  for (const digital_map::MapBuilding& b : map.buildings) {
+    const Eigen::Vector2d c = digital_map::Centroid(b.outer);
+    const Building* match = nullptr;
+    for (const Building& w : sim.world().buildings)
+      if ((digital_map::Centroid(w.footprint.outer) - c).norm() < 0.05) match = &w;
+    ASSERT_NE(match, nullptr) << c.transpose();
+    ASSERT_EQ(b.outer.size(), match->footprint.outer.size());
+    EXPECT_EQ(b.holes.size(), match->footprint.holes.size());
+    // The assembler may start a ring at another vertex: each vertex near one of the truth's.
+    for (const Eigen::Vector2d& p : b.outer) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector2d& q : match->footprint.outer)
+        nearest = std::min(nearest, (p - q).norm());
+      worst = std::max(worst, nearest);
+    }
+  }
+  EXPECT_LT(worst, 0.012);  // OSM's 7 decimals
+}
+
+TEST(SimDigitalMap, ARealisticMapMissesBuildingsAndShowsGoneOnes) {
+  Scenario s = Small();
+  const size_t truth = Simulator(s).world().buildings.size();
+  s.world.map_errors = digital_map::RealisticMap();
+  s.world.map_errors.missing_share = 0.2;
+  s.world.map_errors.gone_share = 0.2;
+  const Simulator sim(s);
+  const digital_map::MapWithErrors& downloaded = sim.downloaded_map();
+  EXPECT_GT(downloaded.missing.size(), 0u);
+  EXPECT_GT(downloaded.gone.size(), 0u);
+  // Gone buildings left the world; missing ones left the map.
+  EXPECT_EQ(sim.world().buildings.size(), truth - downloaded.gone.size());
+  EXPECT_EQ(downloaded.map.buildings.size(), truth - downloaded.missing.size());
 }
 
 TEST_F(SimRun, TheRealDecoderReadsThePacketsAndTheLabelsPairWithItsClouds) {

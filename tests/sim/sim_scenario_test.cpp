@@ -119,6 +119,32 @@ TEST(SimScenario, ErrorsNameTheFileLineAndKey) {
   EXPECT_THROW(LoadScenario("/no/such/scenario.yaml"), std::runtime_error);
 }
 
+TEST(SimScenario, TheDigitalMapsErrorModel) {
+  const std::string head = "navgraph_scenario: 1\nworld:\n  digital_map: ";
+  EXPECT_EQ(ParseScenario("navgraph_scenario: 1\n", "s.yaml").world.map_errors.offset_sigma, 0.0);
+  const auto realistic = ParseScenario(head + "realistic\n", "s.yaml").world.map_errors;
+  EXPECT_EQ(realistic.offset_sigma, 0.5);
+  EXPECT_EQ(realistic.rotation_sigma_deg, 1.0);
+  EXPECT_EQ(realistic.simplify, 0.5);
+  EXPECT_EQ(realistic.missing_share, 0.10);
+  EXPECT_EQ(realistic.gone_share, 0.05);
+  EXPECT_EQ(ParseScenario(head + "exact\n", "s.yaml").world.map_errors.missing_share, 0.0);
+  const auto own = ParseScenario(head + "{offset_sigma: 0.2, gone_share: 0.3, seed: 4}\n", "s.yaml")
+                       .world.map_errors;
+  EXPECT_EQ(own.offset_sigma, 0.2);
+  EXPECT_EQ(own.gone_share, 0.3);
+  EXPECT_EQ(own.seed, 4u);
+  EXPECT_EQ(own.rotation_sigma_deg, 0.0);  // exact's where not given
+  std::string e = ErrorOf(head + "approximate\n");
+  EXPECT_NE(e.find("s.yaml:3:16: world.digital_map: expected exact, realistic or a map"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(head + "{ofset_sigma: 1}\n");
+  EXPECT_NE(e.find("world.digital_map.ofset_sigma: unknown key"), std::string::npos) << e;
+  e = ErrorOf(head + "{missing_share: 1.5}\n");
+  EXPECT_NE(e.find("world.digital_map.missing_share = 1.5"), std::string::npos) << e;
+}
+
 TEST(SimScenario, UtcTimes) {
   EXPECT_EQ(ParseUtc("1970-01-01T00:00:00Z"), 0);
   EXPECT_EQ(ParseUtc("2026-06-01T09:00:00Z"), 1'780'304'400'000'000'000);

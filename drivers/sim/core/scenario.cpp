@@ -87,6 +87,32 @@ void ReadOsm(YamlReader s, OsmConfig& c) {
   s.Finish();
 }
 
+// world.digital_map: exact | realistic, or the error model's numbers (exact's zeros
+// where not given).
+void ReadMapErrors(YamlReader& world, digital_map::MapErrorConfig& c) {
+  if (world.Has("digital_map") && world.At("digital_map").IsScalar()) {
+    std::string setting;
+    world.Get("digital_map", setting);
+    if (setting == "exact") {
+      c = digital_map::ExactMap();
+    } else if (setting == "realistic") {
+      c = digital_map::RealisticMap();
+    } else {
+      world.Error(world.At("digital_map"), "digital_map",
+                  "expected exact, realistic or a map of the error model's keys");
+    }
+    return;
+  }
+  YamlReader s = world.Child("digital_map");
+  BIND(s, c, offset_sigma);
+  BIND(s, c, rotation_sigma_deg);
+  BIND(s, c, simplify);
+  BIND(s, c, missing_share);
+  BIND(s, c, gone_share);
+  BIND(s, c, seed);
+  s.Finish();
+}
+
 void ReadProps(YamlReader s, PropConfig& c) {
   BIND(s, c, seed);
   BIND(s, c, tree_spacing_min);
@@ -295,6 +321,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file,
   ReadOsm(world.Child("osm"), sc.world.osm);
   ReadProps(world.Child("props", &sc.world.props), sc.world.prop_config);
   ReadMesh(world.Child("mesh"), sc.world.mesh);
+  ReadMapErrors(world, sc.world.map_errors);
   world.Finish();
 
   ReadRoute(top.Child("route"), sc.route);

@@ -56,6 +56,53 @@ int64_t Stamp(const Scenario& s, double t) {
 
 }  // namespace
 
+namespace {
+
+const char* HighwayOf(RoadKind kind) {
+  switch (kind) {
+    case RoadKind::kPrimary:
+      return "primary";
+    case RoadKind::kSecondary:
+      return "secondary";
+    case RoadKind::kTertiary:
+      return "tertiary";
+    case RoadKind::kResidential:
+      return "residential";
+    case RoadKind::kService:
+      return "service";
+    case RoadKind::kPedestrian:
+      return "pedestrian";
+  }
+  return "road";
+}
+
+}  // namespace
+
+digital_map::DigitalMap DigitalMapOf(const WorldDescription& world) {
+  digital_map::DigitalMap map;
+  map.source = world.name;
+  map.origin = {world.georeference.latitude, world.georeference.longitude};
+  map.projection = world.georeference.projection;
+  for (const Building& b : world.buildings) {
+    digital_map::MapBuilding out;
+    out.osm_id = b.source_id != 0 ? static_cast<int64_t>(b.source_id) : b.id;
+    out.outer = b.footprint.outer;
+    out.holes = b.footprint.holes;
+    map.buildings.push_back(std::move(out));
+  }
+  for (const Road& r : world.roads) {
+    digital_map::MapStreet s;
+    s.osm_id = r.source_id != 0 ? static_cast<int64_t>(r.source_id) : r.id;
+    s.highway = HighwayOf(r.kind);
+    s.oneway = r.oneway;
+    s.centerline = r.centerline;
+    map.streets.push_back(std::move(s));
+  }
+  map.min = world.min;
+  map.max = world.max;
+  return map;
+}
+
 std::string Validate(const Scenario& s) {
   std::ostringstream e;
   auto add = [&e](const std::string& section, const std::string& message) {
@@ -92,6 +139,7 @@ std::string Validate(const Scenario& s) {
   else
     add("world.osm", Validate(s.world.osm));
   if (s.world.props) add("world.props", Validate(s.world.prop_config));
+  add("world.digital_map", digital_map::Validate(s.world.map_errors));
   std::string out = e.str();
   if (!out.empty()) out.pop_back();
   return out;
@@ -104,6 +152,7 @@ struct Simulator::Impl {
   std::unique_ptr<RayCaster> caster;
   std::vector<Eigen::Vector2d> route;
   std::unique_ptr<digital_map::LocalFrame> frame;
+  digital_map::MapWithErrors downloaded;
   std::unique_ptr<Crowd> crowd;
   std::unique_ptr<KinematicRobot> robot;
   std::unique_ptr<RouteFollower> follower;
@@ -202,6 +251,10 @@ Simulator::Simulator(Scenario scenario) : impl_(std::make_unique<Impl>()) {
   if (m.route.size() < 2) throw std::runtime_error(where + ": route: fewer than 2 points");
   m.frame = std::make_unique<digital_map::LocalFrame>(m.world.georeference.latitude,
                                                       m.world.georeference.longitude);
+  // The map the robot downloads; what it shows though gone leaves the world.
+  m.downloaded = digital_map::ApplyMapErrors(DigitalMapOf(m.world), m.sc.world.map_errors);
+  for (auto g = m.downloaded.gone.rbegin(); g != m.downloaded.gone.rend(); ++g)
+    m.world.buildings.erase(m.world.buildings.begin() + static_cast<std::ptrdiff_t>(*g));
   m.mesh = BuildWorldMesh(m.world, m.sc.world.mesh);
   m.caster = std::make_unique<RayCaster>(m.mesh);
   m.stats.triangles = m.mesh.size();
@@ -236,6 +289,7 @@ const WorldDescription& Simulator::world() const { return impl_->world; }
 const WorldMesh& Simulator::mesh() const { return impl_->mesh; }
 const std::vector<Eigen::Vector2d>& Simulator::route() const { return impl_->route; }
 const digital_map::LocalFrame& Simulator::frame() const { return *impl_->frame; }
+const digital_map::MapWithErrors& Simulator::downloaded_map() const { return impl_->downloaded; }
 const Hdl32eSim& Simulator::lidar() const { return *impl_->lidar; }
 double Simulator::time() const { return impl_->now; }
 bool Simulator::ended() const { return impl_->ended; }

@@ -15,7 +15,9 @@
 #include <string_view>
 #include <vector>
 
+#include "digital_map/digital_map.hpp"
 #include "digital_map/local_frame.hpp"
+#include "digital_map/map_errors.hpp"
 #include "sim/core/lidar.hpp"
 #include "sim/crowd/crowd.hpp"
 #include "sim/mesh/mesh_builder.hpp"
@@ -37,6 +39,9 @@ struct WorldSpec {
   bool props = true;
   PropConfig prop_config;
   MeshConfig mesh;
+  // The digital map the robot downloads (digital_map.osm): the world's buildings and
+  // streets through this error model; the buildings it marks gone leave the world.
+  digital_map::MapErrorConfig map_errors = digital_map::ExactMap();
 };
 
 struct RouteSpec {
@@ -87,6 +92,9 @@ struct Scenario {
 // "" or one message per violated constraint, naming the key.
 std::string Validate(const Scenario& scenario);
 
+// The world's buildings and streets as a digital map in its own frame, exact.
+digital_map::DigitalMap DigitalMapOf(const WorldDescription& world);
+
 // Everything the simulation sends, in time order. Stamps: UTC [ns].
 class SimSink {
  public:
@@ -124,6 +132,9 @@ class Simulator {
   const WorldMesh& mesh() const;
   const std::vector<Eigen::Vector2d>& route() const;
   const digital_map::LocalFrame& frame() const;
+  // What a robot would download of this world (WorldSpec::map_errors applied), and which
+  // of the world's buildings it leaves out (missing) and shows though they are gone.
+  const digital_map::MapWithErrors& downloaded_map() const;
   const Hdl32eSim& lidar() const;
 
   // Simulates until simulation time t [s] or the end, whichever first; false once ended.

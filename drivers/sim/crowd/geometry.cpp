@@ -56,14 +56,6 @@ double DistanceToRing(const Vector2d& p, std::span<const Vector2d> ring) {
   return best;
 }
 
-double SignedArea(std::span<const Vector2d> ring) {
-  double a = 0.0;
-  for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-    a += ring[j].x() * ring[i].y() - ring[i].x() * ring[j].y();
-  }
-  return 0.5 * a;
-}
-
 double Length(std::span<const Vector2d> line) {
   double len = 0.0;
   for (size_t i = 0; i + 1 < line.size(); ++i) len += (line[i + 1] - line[i]).norm();

@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "digital_map/geometry.hpp"
 #include "sim/world/world.hpp"
 
 namespace navgraph::sim::crowd_internal {
@@ -22,8 +23,8 @@ bool InsideRing(const Eigen::Vector2d& p, std::span<const Eigen::Vector2d> ring)
 bool InsidePolygon(const Eigen::Vector2d& p, const Polygon& polygon);
 // Distance to the ring's edges (closing edge included).
 double DistanceToRing(const Eigen::Vector2d& p, std::span<const Eigen::Vector2d> ring);
-// Positive for a counter-clockwise ring.
-double SignedArea(std::span<const Eigen::Vector2d> ring);
+// Positive for a counter-clockwise ring (digital_map/geometry.hpp).
+using digital_map::SignedArea;
 double Length(std::span<const Eigen::Vector2d> line);
 // The polyline moved by `offset` to its left (negative: right), mitred at the vertices
 // (the mitre limited to twice the offset).

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "digital_map/geometry.hpp"
 #include "navgraph/base/violation.hpp"
 #include "navgraph/msgs/messages.hpp"
 
@@ -94,15 +95,7 @@ void AddBoxFaces(WorldMesh& mesh, const ShapeTransform& t, uint16_t label, uint3
 // ---------------------------------------------------------------------------------------
 // Planar geometry.
 
-double SignedArea(const std::vector<Vec2>& ring) {
-  double a = 0.0;
-  for (size_t i = 0, n = ring.size(); i < n; ++i) {
-    const Vec2& p = ring[i];
-    const Vec2& q = ring[(i + 1) % n];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
-}
+using digital_map::SignedArea;  // digital_map/geometry.hpp
 
 double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;

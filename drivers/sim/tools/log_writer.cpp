@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "digital_map/local_frame.hpp"
+#include "digital_map/osm_writer.hpp"
 #include "io/tum.hpp"
 #include "navgraph/engine/node.hpp"
 #include "navgraph/log/recorder.hpp"
@@ -156,6 +157,8 @@ LogWriter::LogWriter(const Simulator& simulator, LogWriterOptions options)
   if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
   const Scenario& sc = simulator.scenario();
   const WorldDescription& world = simulator.world();
+  // The map a robot would download: the only thing of the world a localizer may read.
+  digital_map::WriteOsmFile(simulator.downloaded_map().map, (dir / "digital_map.osm").string());
 
   log::RecorderOptions ro;
   ro.writer.compression = log::ParseCompression(m.options.compression);
@@ -313,6 +316,20 @@ void LogWriter::Finish(double wall_seconds) {
   j["world"] = {{"buildings", world.buildings.size()}, {"roads", world.roads.size()},
                 {"areas", world.areas.size()},         {"crossings", world.crossings.size()},
                 {"props", world.props.size()},         {"triangles", s.triangles}};
+  const digital_map::MapWithErrors& downloaded = m.sim.downloaded_map();
+  const digital_map::MapErrorConfig& errors = m.sim.scenario().world.map_errors;
+  j["digital_map"] = {{"file", "digital_map.osm"},
+                      {"buildings", downloaded.map.buildings.size()},
+                      {"streets", downloaded.map.streets.size()},
+                      {"missing", downloaded.missing.size()},
+                      {"gone", downloaded.gone.size()},
+                      {"errors",
+                       {{"offset_sigma", errors.offset_sigma},
+                        {"rotation_sigma_deg", errors.rotation_sigma_deg},
+                        {"simplify", errors.simplify},
+                        {"missing_share", errors.missing_share},
+                        {"gone_share", errors.gone_share},
+                        {"seed", errors.seed}}}};
   j["route_length_m"] = [&] {
     double l = 0;
     for (size_t i = 1; i < m.sim.route().size(); ++i)
