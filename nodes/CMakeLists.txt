@@ -62,6 +62,14 @@ navgraph_add_algorithm(NAME localization
   ADAPTERS localization/deskew_node.cpp localization/dead_reckoning_node.cpp
   TESTS deskew_test.cpp dead_reckoning_test.cpp TEST_LIBS navgraph::odometry)
 
+# Localization on the digital map (paper Sec. 3): the azimuth from a Gaussian map of the
+# static cloud's wall normals (Sec. 3.1) and the wall matcher of Eq. 1 (Sec. 3.2).
+navgraph_add_algorithm(NAME localization_map
+  SOURCES localization/gaussian_azimuth.cpp localization/wall_matcher.cpp
+  PUBLIC_LINK navgraph::msgs navgraph::digital_map Eigen3::Eigen
+  INCLUDE_DIRS ${NODES_INCLUDE}
+  TESTS localization/gaussian_azimuth_test.cpp localization/wall_matcher_test.cpp)
+
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
 # the pose graph and its solver, ICP, keyframes and loop closure, the map builder,
 # merging of partial maps, evaluation against ground truth. docs/mapping.md.
