@@ -66,9 +66,11 @@ navgraph_add_algorithm(NAME localization
 # static cloud's wall normals (Sec. 3.1) and the wall matcher of Eq. 1 (Sec. 3.2).
 navgraph_add_algorithm(NAME localization_map
   SOURCES localization/gaussian_azimuth.cpp localization/wall_matcher.cpp
+    localization/localizer.cpp
   PUBLIC_LINK navgraph::msgs navgraph::digital_map Eigen3::Eigen
   INCLUDE_DIRS ${NODES_INCLUDE}
-  TESTS localization/gaussian_azimuth_test.cpp localization/wall_matcher_test.cpp)
+  TESTS localization/gaussian_azimuth_test.cpp localization/wall_matcher_test.cpp
+    localization/localizer_test.cpp)
 
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
 # the pose graph and its solver, ICP, keyframes and loop closure, the map builder,

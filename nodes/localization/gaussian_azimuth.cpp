@@ -170,6 +170,7 @@ GaussianMap DominantNormals(std::span<const msgs::Point> cloud,
   // voxel's own points.
   const double max_nz = std::sin(config.vertical_tolerance_deg * kDeg);
   std::vector<Weighted> walls;
+  std::vector<std::pair<int64_t, Eigen::Vector2d>> wall_voxels;
   for (const auto& [key, own] : voxels) {
     constexpr int64_t kMask = (int64_t{1} << 21) - 1;
     const int64_t i = key >> 42, j = (key >> 21) & kMask, k = key & kMask;
@@ -191,7 +192,12 @@ GaussianMap DominantNormals(std::span<const msgs::Point> cloud,
     if (std::abs(n.z()) > max_nz) continue;
     walls.push_back({ModPi(std::atan2(n.y(), n.x())), own.n});
     out.wall_points += static_cast<size_t>(own.n);
+    wall_voxels.emplace_back(key, (own.sum / own.n).head<2>());
   }
+  std::sort(wall_voxels.begin(), wall_voxels.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.walls.reserve(wall_voxels.size());
+  for (const auto& [key, xy] : wall_voxels) out.walls.push_back(xy);
   // Peaks are merged in a fixed order whatever the hash map's: by angle.
   std::sort(walls.begin(), walls.end(),
             [](const Weighted& a, const Weighted& b) { return a.angle < b.angle; });

@@ -55,6 +55,9 @@ struct GaussianMap {
   std::vector<DominantNormal> dominant;  // strongest first
   size_t points_used = 0;                // within max_range
   size_t wall_points = 0;                // in voxels with a wall normal
+  // The wall voxels' centroids (x, y in the sensor frame), one per voxel in key order:
+  // the wall matcher's query points (Sec. 3.2: static, non-ground, vertical surfaces).
+  std::vector<Eigen::Vector2d> walls;
 };
 
 // The dominant wall normals of a cloud in the sensor frame (x, y horizontal, z up).
