@@ -42,3 +42,13 @@ include(perception_pipeline.cmake)
 include(mapping_pose_graph.cmake)
 include(mapping_icp.cmake)
 include(mapping_eval.cmake)
+
+# Localization on the digital map (docs/localization.md): the wall matcher next to OpenCV's
+# matchTemplate and the Gaussian-map azimuth, on Monaco's buildings.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_executable(localization_bench localization_bench.cpp)
+target_link_libraries(localization_bench PRIVATE navgraph::localization_map navgraph::digital_map
+  opencv_core opencv_imgproc)
+target_include_directories(localization_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(localization_bench PRIVATE NAVGRAPH_DATA_DIR="${NAVGRAPH_DATA_DIR}")
+navgraph_set_target_properties(localization_bench)

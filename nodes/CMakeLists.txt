@@ -69,6 +69,8 @@ navgraph_add_algorithm(NAME localization_map
     localization/localizer.cpp
   PUBLIC_LINK navgraph::msgs navgraph::digital_map Eigen3::Eigen
   INCLUDE_DIRS ${NODES_INCLUDE}
+  DOMAIN localization ADAPTERS localization/localizer_node.cpp
+  ADAPTER_LINK navgraph::io_tum nlohmann_json::nlohmann_json
   TESTS localization/gaussian_azimuth_test.cpp localization/wall_matcher_test.cpp
     localization/localizer_test.cpp)
 

@@ -3,9 +3,10 @@
 #include "navgraph/engine/node_list.hpp"
 
 // The localization node types, one line each (navgraph/engine/node_list.hpp).
-#define NAVGRAPH_LOCALIZATION_NODES(X)                        \
-  X(Deskew)        /* localization.deskew: deskew_node.cpp */ \
-  X(DeadReckoning) /* localization.dead_reckoning: dead_reckoning_node.cpp */
+#define NAVGRAPH_LOCALIZATION_NODES(X)                                        \
+  X(Deskew)        /* localization.deskew: deskew_node.cpp */                 \
+  X(DeadReckoning) /* localization.dead_reckoning: dead_reckoning_node.cpp */ \
+  X(Localizer)     /* localization.localizer: localizer_node.cpp */
 
 namespace navgraph::localization {
 

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Localization on the digital map, in simulation (docs/localization.md):
+#  1. navgraph sim drives the scenario (default: the main job's 1.5 km route) and writes
+#     the log, the ground truth and digital_map.osm, the map a robot would download (with
+#     --realistic through the realistic map-error model: buildings shifted, turned,
+#     simplified, 10 % missing, 5 % gone from the world);
+#  2. graphs/localization.yaml replays the log: perception, then localization.localizer
+#     on the digital map, started at the true first pose (no GNSS);
+#  3. navgraph eval scores the pose in the map frame with no alignment, and the dead
+#     reckoning alone the same way.
+# Usage: bash scripts/run_localization.sh [--realistic] [SCENARIO] [OUT]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+realistic=0
+if [ "${1:-}" = "--realistic" ]; then realistic=1; shift; fi
+scenario=${1:-graphs/scenarios/default.yaml}
+out=${2:-out/localization}
+NAVGRAPH_BUILD_TARGETS=navgraph bash scripts/build.sh > /dev/null
+rm -rf "$out"
+mkdir -p "$out"
+if [ "$realistic" = 1 ]; then
+  # The same scenario with world.digital_map: realistic.
+  python3 - "$scenario" "$out/scenario.yaml" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+if not re.search(r"^world:\s*$", text, re.M):
+    sys.exit(f"{sys.argv[1]}: no 'world:' section to add digital_map to")
+text = re.sub(r"^world:\s*$", "world:\n  digital_map: realistic", text, count=1, flags=re.M)
+open(sys.argv[2], "w").write(text)
+PY
+  scenario="$out/scenario.yaml"
+fi
+build/navgraph sim "$scenario" --out "$out/sim" --no-pcap -q
+read -r lat lon < <(python3 -c "import json,sys; g=json.load(open(sys.argv[1]))['georeference']; print(g['latitude'], g['longitude'])" "$out/sim/summary.json")
+read -r x y heading < <(python3 - "$out/sim/ground_truth/trajectory.tum" <<'PY'
+import math, sys
+for line in open(sys.argv[1]):
+    if line.startswith("#"): continue
+    t, x, y, z, qx, qy, qz, qw = map(float, line.split())
+    print(x, y, math.degrees(2 * math.atan2(qz, qw)))
+    break
+PY
+)
+build/navgraph run graphs/localization.yaml --replay "$out/sim/sensors.mcap" --fast \
+  --out "$out/run" --set map="$out/sim/digital_map.osm" --set origin_lat="$lat" \
+  --set origin_lon="$lon" --set initial_x="$x" --set initial_y="$y" \
+  --set initial_heading="$heading" -q
+build/navgraph eval "$out/run" --truth "$out/sim" --no-map --align none \
+  --trajectory "$out/run/localization.tum" --report "$out/run/eval.json" -q
+python3 - "$out/run/eval.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))["trajectory"]
+p, r = t["ate_translation_m"], t["ate_rotation_deg"]
+print(f"localization, map frame, no alignment: position RMSE {p['rmse']:.3f} m, p95 {p['p95']:.3f} m, "
+      f"max {p['max']:.3f} m; heading RMSE {r['rmse']:.3f} deg, max {r['max']:.3f} deg; "
+      f"{t['associated']} poses")
+PY
