@@ -9,13 +9,15 @@
 #  3. navgraph eval scores the pose in the map frame with no alignment, and the dead
 #     reckoning alone the same way.
 # Usage: bash scripts/run_localization.sh [--realistic] [SCENARIO] [OUT]
+# Environment: NAVGRAPH_BUILD_DIR (default build), NAVGRAPH_SKIP_BUILD=1 to use it as it is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 realistic=0
 if [ "${1:-}" = "--realistic" ]; then realistic=1; shift; fi
 scenario=${1:-graphs/scenarios/default.yaml}
 out=${2:-out/localization}
-NAVGRAPH_BUILD_TARGETS=navgraph bash scripts/build.sh > /dev/null
+[ "${NAVGRAPH_SKIP_BUILD:-0}" = 1 ] || NAVGRAPH_BUILD_TARGETS=navgraph bash scripts/build.sh > /dev/null
+bin=${NAVGRAPH_BUILD_DIR:-build}/navgraph
 rm -rf "$out"
 mkdir -p "$out"
 if [ "$realistic" = 1 ]; then
@@ -30,7 +32,7 @@ open(sys.argv[2], "w").write(text)
 PY
   scenario="$out/scenario.yaml"
 fi
-build/navgraph sim "$scenario" --out "$out/sim" --no-pcap -q
+"$bin" sim "$scenario" --out "$out/sim" --no-pcap -q
 read -r lat lon < <(python3 -c "import json,sys; g=json.load(open(sys.argv[1]))['georeference']; print(g['latitude'], g['longitude'])" "$out/sim/summary.json")
 read -r x y heading < <(python3 - "$out/sim/ground_truth/trajectory.tum" <<'PY'
 import math, sys
@@ -41,17 +43,29 @@ for line in open(sys.argv[1]):
     break
 PY
 )
-build/navgraph run graphs/localization.yaml --replay "$out/sim/sensors.mcap" --fast \
+"$bin" run graphs/localization.yaml --replay "$out/sim/sensors.mcap" --fast \
   --out "$out/run" --set map="$out/sim/digital_map.osm" --set origin_lat="$lat" \
   --set origin_lon="$lon" --set initial_x="$x" --set initial_y="$y" \
   --set initial_heading="$heading" -q
-build/navgraph eval "$out/run" --truth "$out/sim" --no-map --align none \
+"$bin" eval "$out/run" --truth "$out/sim" --no-map --align none \
   --trajectory "$out/run/localization.tum" --report "$out/run/eval.json" -q
-python3 - "$out/run/eval.json" <<'PY'
-import json, sys
-t = json.load(open(sys.argv[1]))["trajectory"]
-p, r = t["ate_translation_m"], t["ate_rotation_deg"]
-print(f"localization, map frame, no alignment: position RMSE {p['rmse']:.3f} m, p95 {p['p95']:.3f} m, "
-      f"max {p['max']:.3f} m; heading RMSE {r['rmse']:.3f} deg, max {r['max']:.3f} deg; "
-      f"{t['associated']} poses")
+"$bin" eval "$out/run" --truth "$out/sim" --no-map --align none \
+  --trajectory "$out/run/dead_reckoning.tum" --report "$out/run/eval_dead_reckoning.json" -q
+python3 - "$out/run" "$out/sim/ground_truth/trajectory.tum" <<'PY'
+import bisect, json, math, sys
+run, truth = sys.argv[1], sys.argv[2]
+for name, label in (("eval.json", "localization"), ("eval_dead_reckoning.json", "dead reckoning alone")):
+    t = json.load(open(f"{run}/{name}"))["trajectory"]
+    p, r = t["ate_translation_m"], t["ate_rotation_deg"]
+    print(f"{label}, map frame, no alignment: position RMSE {p['rmse']:.3f} m, p95 {p['p95']:.3f} m, "
+          f"max {p['max']:.3f} m; heading RMSE {r['rmse']:.3f} deg, max {r['max']:.3f} deg; "
+          f"{t['associated']} poses")
+def rows(f):
+    return [[float(v) for v in l.split()] for l in open(f) if not l.startswith("#")]
+true = rows(truth)
+stamps = [r[0] for r in true]
+for name in ("localization.tum", "dead_reckoning.tum"):
+    last = rows(f"{run}/{name}")[-1]
+    T = true[min(bisect.bisect_left(stamps, last[0]), len(true) - 1)]
+    print(f"{name}: {math.hypot(last[1] - T[1], last[2] - T[2]):.3f} m off at the end of the route")
 PY

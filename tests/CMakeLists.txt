@@ -59,6 +59,10 @@ add_dependencies(run_log_js_test navgraph)
 navgraph_add_test(live_test live_test.cpp LIBS navgraph::log navgraph::net navgraph::nmea)
 add_dependencies(live_test navgraph)
 navgraph_add_test(codec_test codec_test.cpp LIBS navgraph::log nlohmann_json::nlohmann_json)
+# localization.localizer through the binary: the graph, bad map files.
+navgraph_add_test(localization_node_test localization/localizer_node_test.cpp
+  LIBS navgraph_test_support)
+add_dependencies(localization_node_test navgraph)
 
 add_subdirectory(velodyne)
 add_subdirectory(sensors)

@@ -1,6 +1,7 @@
 #include "localization/localizer.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -36,6 +37,16 @@ std::string Validate(const LocalizerConfig& c) {
   if (!(c.heading_sigma_per_rad >= 0.0))
     base::AddViolation(e, "heading_sigma_per_rad", c.heading_sigma_per_rad,
                        "heading_sigma_per_rad >= 0");
+  if (!(c.gyro_bias_sigma_deg_s > 0.0))
+    base::AddViolation(e, "gyro_bias_sigma_deg_s", c.gyro_bias_sigma_deg_s,
+                       "gyro_bias_sigma_deg_s > 0");
+  if (!(c.gyro_bias_walk >= 0.0))
+    base::AddViolation(e, "gyro_bias_walk", c.gyro_bias_walk, "gyro_bias_walk >= 0");
+  if (!(c.max_heading_window_deg >= c.azimuth_match.match_window_deg))
+    base::AddViolation(e, "max_heading_window_deg", c.max_heading_window_deg,
+                       "max_heading_window_deg >= azimuth_match.match_window_deg");
+  if (!(c.max_search >= c.matcher.search))
+    base::AddViolation(e, "max_search", c.max_search, "max_search >= matcher.search");
   if (!(c.match_every > 0.0))
     base::AddViolation(e, "match_every", c.match_every, "match_every > 0");
   if (!(c.gate_sigma > 0.0)) base::AddViolation(e, "gate_sigma", c.gate_sigma, "gate_sigma > 0");
@@ -51,32 +62,41 @@ Localizer::Localizer(const digital_map::DigitalMap& map, digital_map::ModelImage
   if (const std::string e = Validate(config_); !e.empty()) throw std::invalid_argument(e);
   pose_ = config_.initial;
   const double sp = config_.initial_position_sigma, sh = config_.initial_heading_sigma_deg * kDeg;
-  covariance_ = Eigen::Vector3d(sp * sp, sp * sp, sh * sh).asDiagonal();
+  const double sb = config_.gyro_bias_sigma_deg_s * kDeg;
+  covariance_ = Eigen::Vector4d(sp * sp, sp * sp, sh * sh, sb * sb).asDiagonal();
 }
 
-void Localizer::Predict(int64_t /*stamp_ns*/, const base::Pose2& odometry) {
+void Localizer::Predict(int64_t stamp_ns, const base::Pose2& odometry) {
   if (!last_odometry_) {
     last_odometry_ = odometry;
+    last_stamp_ns_ = stamp_ns;
     return;
   }
-  // The motion since the last pose, in the base frame, applied to the estimate.
-  const base::Pose2 delta = base::Compose(base::Inverse(*last_odometry_), odometry);
+  // The motion since the last pose, in the base frame, applied to the estimate: the
+  // heading less the gyro's bias over the interval.
+  base::Pose2 delta = base::Compose(base::Inverse(*last_odometry_), odometry);
   last_odometry_ = odometry;
+  const double dt = std::max(0.0, static_cast<double>(stamp_ns - last_stamp_ns_) * 1e-9);
+  last_stamp_ns_ = stamp_ns;
+  delta.theta -= bias_ * dt;
   const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
   F(0, 2) = -s * delta.x - c * delta.y;
   F(1, 2) = c * delta.x - s * delta.y;
-  Eigen::Matrix<double, 3, 3> G = Eigen::Matrix3d::Zero();  // d(state)/d(delta)
-  G << c, -s, 0, s, c, 0, 0, 0, 1;
+  F(2, 3) = -dt;
+  Eigen::Matrix<double, 4, 3> G = Eigen::Matrix<double, 4, 3>::Zero();  // d(state)/d(delta)
+  G << c, -s, 0, s, c, 0, 0, 0, 1, 0, 0, 0;
   const double travelled = std::hypot(delta.x, delta.y);
   const double turned = std::abs(base::WrapAngle(delta.theta));
   const double sd = config_.odometry_sigma_per_m * travelled;
   const double sh =
       config_.heading_sigma_deg_per_m * kDeg * travelled + config_.heading_sigma_per_rad * turned;
   const Eigen::Matrix3d Q = Eigen::Vector3d(sd * sd, sd * sd, sh * sh).asDiagonal();
+  const double walk = config_.gyro_bias_walk * kDeg;
   pose_ = base::Compose(pose_, delta);
   pose_.theta = base::WrapAngle(pose_.theta);
   covariance_ = F * covariance_ * F.transpose() + G * Q * G.transpose();
+  covariance_(3, 3) += walk * walk * dt;
   distance_ += travelled;
 }
 
@@ -93,14 +113,29 @@ void Localizer::Update(const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
   }
   const Eigen::MatrixXd K =
       covariance_ * H.transpose() * ldlt.solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
-  const Eigen::Vector3d dx = K * innovation;
+  const Eigen::Vector4d dx = K * innovation;
   pose_.x += dx(0);
   pose_.y += dx(1);
   pose_.theta = base::WrapAngle(pose_.theta + dx(2));
-  const Eigen::Matrix3d I_KH = Eigen::Matrix3d::Identity() - K * H;
+  bias_ += dx(3);
+  const Eigen::Matrix4d I_KH = Eigen::Matrix4d::Identity() - K * H;
   covariance_ = I_KH * covariance_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form
-  out.correction = dx;
+  out.correction = dx.head<3>();
   out.accepted = true;
+}
+
+AzimuthMatchConfig Localizer::HeadingWindow() const {
+  AzimuthMatchConfig match = config_.azimuth_match;
+  match.match_window_deg = std::clamp(3.0 * std::sqrt(covariance_(2, 2)) / kDeg,
+                                      match.match_window_deg, config_.max_heading_window_deg);
+  return match;
+}
+
+WallMatcherConfig Localizer::Search() const {
+  WallMatcherConfig matcher = config_.matcher;
+  const double sigma = std::sqrt(std::max(covariance_(0, 0), covariance_(1, 1)));
+  matcher.search = std::clamp(3.0 * sigma, matcher.search, config_.max_search);
+  return matcher;
 }
 
 std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
@@ -121,8 +156,7 @@ std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
       if ((at - mid).dot(w.segment->normal) > 0.0) facing.emplace_back(w.angle, w.length);
     }
     const std::vector<MapDirection> directions = MapDirections(facing, config_.azimuth);
-    const AzimuthCorrection a =
-        MatchAzimuth(gaussian, sensor.theta, directions, config_.azimuth_match);
+    const AzimuthCorrection a = MatchAzimuth(gaussian, sensor.theta, directions, HeadingWindow());
     LocalizerUpdate u;
     u.kind = LocalizerUpdate::Kind::kAzimuth;
     u.stamp_ns = stamp_ns;
@@ -130,7 +164,7 @@ std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
     if (!a.valid) {
       u.reason = a.reason;
     } else {
-      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, 3);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, 4);
       H(0, 2) = 1.0;
       Eigen::MatrixXd R(1, 1);
       R(0, 0) = a.variance;
@@ -146,7 +180,7 @@ std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
     distance_at_match_ = distance_;
     const base::Pose2 s2 =
         base::Compose(pose_, {config_.mount_x, config_.mount_y, config_.mount_yaw});
-    const WallMatch m = MatchWalls(gaussian.walls, {s2.x, s2.y}, s2.theta, model_, config_.matcher);
+    const WallMatch m = MatchWalls(gaussian.walls, {s2.x, s2.y}, s2.theta, model_, Search());
     LocalizerUpdate u;
     u.kind = LocalizerUpdate::Kind::kWalls;
     u.stamp_ns = stamp_ns;
@@ -156,7 +190,7 @@ std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
     } else {
       // The sensor's position is the base's plus the mount turned by the heading.
       const double c = std::cos(pose_.theta), s = std::sin(pose_.theta);
-      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2, 3);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2, 4);
       H(0, 0) = 1.0;
       H(1, 1) = 1.0;
       H(0, 2) = -s * config_.mount_x - c * config_.mount_y;

@@ -1,14 +1,17 @@
 #pragma once
 
 // The map-frame pose of paper Sec. 3: dead reckoning corrected by the shape of the
-// buildings. A Kalman filter over (x, y, θ) in the digital map's frame predicts with the
-// dead-reckoned motion (wheels and gyro) and updates with
+// buildings. A Kalman filter over (x, y, θ, b) in the digital map's frame — b the gyro's
+// bias, which the heading updates estimate so that the heading holds across stretches
+// without buildings — predicts with the dead-reckoned motion (wheels and gyro) and
+// updates with
 //   - the heading from the Gaussian map's dominant normals (gaussian_azimuth.hpp), every
 //     revolution that has matching walls in range, and
 //   - the position from the wall matcher (wall_matcher.hpp, Eq. 1), every `match_every`
 //     metres of travel (the paper's 3 m),
 // each gated on its Mahalanobis distance. Where no building is in range the pose runs on
-// dead reckoning, its covariance growing.
+// dead reckoning, its covariance growing; the match windows grow with it (3σ), so that
+// the first walls after a gap are found again.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -38,6 +41,14 @@ struct LocalizerConfig {
   double odometry_sigma_per_m = 0.03;
   double heading_sigma_deg_per_m = 0.1;
   double heading_sigma_per_rad = 0.02;
+  // The gyro's bias: its uncertainty at the start and its random walk [deg/s, deg/s/√s].
+  double gyro_bias_sigma_deg_s = 0.2;
+  double gyro_bias_walk = 0.002;
+  // The match windows follow the filter: the azimuth's at least its match_window_deg and
+  // 3σ of the heading, up to max_heading_window_deg; the wall matcher's search at least
+  // its search and 3σ of the position, up to max_search.
+  double max_heading_window_deg = 20.0;
+  double max_search = 15.0;
   // The sensor in the base frame (x ahead, y left) [m] and its yaw [rad].
   double mount_x = 0.0, mount_y = 0.0, mount_yaw = 0.0;
   // A wall match every this much travel [m] (paper Sec. 3.2: 3 m).
@@ -78,10 +89,15 @@ class Localizer {
   std::vector<LocalizerUpdate> Correct(int64_t stamp_ns, std::span<const msgs::Point> cloud);
 
   const base::Pose2& pose() const { return pose_; }
-  const Eigen::Matrix3d& covariance() const { return covariance_; }
+  // Of (x, y, θ, b): metres, radians, radians per second.
+  const Eigen::Matrix4d& covariance() const { return covariance_; }
+  double gyro_bias() const { return bias_; }  // [rad/s], as estimated
   double distance() const { return distance_; }
 
  private:
+  // The windows of this revolution's matches, grown with the covariance.
+  AzimuthMatchConfig HeadingWindow() const;
+  WallMatcherConfig Search() const;
   // The Kalman update z − h(x) = innovation, H its Jacobian, R its covariance; gated.
   void Update(const Eigen::MatrixXd& H, const Eigen::MatrixXd& R, const Eigen::VectorXd& innovation,
               LocalizerUpdate& out);
@@ -91,8 +107,10 @@ class Localizer {
   digital_map::WallIndex walls_;
   LocalizerConfig config_;
   base::Pose2 pose_;
-  Eigen::Matrix3d covariance_ = Eigen::Matrix3d::Zero();
+  double bias_ = 0.0;
+  Eigen::Matrix4d covariance_ = Eigen::Matrix4d::Zero();
   std::optional<base::Pose2> last_odometry_;
+  int64_t last_stamp_ns_ = 0;
   double distance_ = 0.0;
   double distance_at_match_ = -1e9;
 };

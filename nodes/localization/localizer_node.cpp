@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "digital_map/digital_map.hpp"
@@ -106,7 +107,8 @@ const engine::ConfigBinder<LocalizerNodeConfig>& Binder() {
                "Dead reckoning's heading error growth, 1 sigma per metre", Between(0.0, 10.0))
         .Param("path", &C::path, "",
                "Directory of the outputs written at the end (\"\" = none): localization.tum "
-               "(the base in the map frame per revolution), updates.csv, localization.json");
+               "(the base in the map frame per revolution), dead_reckoning.tum (dead "
+               "reckoning alone from the same start), updates.csv, localization.json");
     return b;
   }();
   return binder;
@@ -139,6 +141,15 @@ class LocalizerNode : public engine::Node {
       throw std::runtime_error("localization.localizer: the odometry pose at stamp " +
                                std::to_string(odom->header.stamp_ns) + " is not finite");
     localizer_.Predict(odom->header.stamp_ns, odometry);
+    // Dead reckoning alone from the same start, for comparison (dead_reckoning.tum).
+    if (!first_odometry_) first_odometry_ = odometry;
+    const base::Pose2 dead =
+        base::Compose(config_.ToLocalizerConfig().initial,
+                      base::Compose(base::Inverse(*first_odometry_), odometry));
+    Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+    d.translate(Eigen::Vector3d(dead.x, dead.y, 0.0));
+    d.rotate(Eigen::AngleAxisd(dead.theta, Eigen::Vector3d::UnitZ()));
+    dead_reckoning_.push_back(io::TrajectoryPoint::FromPose(cloud->header.stamp_ns, d));
     for (const LocalizerUpdate& u : localizer_.Correct(cloud->header.stamp_ns, cloud->points)) {
       updates_.push_back(u);
       ++(u.accepted ? accepted_ : refused_)[static_cast<int>(u.kind)];
@@ -152,7 +163,7 @@ class LocalizerNode : public engine::Node {
     t.rotate(Eigen::AngleAxisd(p.theta, Eigen::Vector3d::UnitZ()));
     pose->pose = msgs::ToPose(t);
     // x y z roll pitch yaw: the filter's x, y, yaw; z, roll and pitch unknown.
-    const Eigen::Matrix3d& c = localizer_.covariance();
+    const Eigen::Matrix4d& c = localizer_.covariance();
     const int index[3] = {0, 1, 5};
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) pose->covariance[index[i] * 6 + index[j]] = c(i, j);
@@ -168,6 +179,8 @@ class LocalizerNode : public engine::Node {
     std::filesystem::create_directories(dir);
     io::WriteTum(dir / "localization.tum", trajectory_,
                  "localization.localizer: the robot base in the digital map's frame");
+    io::WriteTum(dir / "dead_reckoning.tum", dead_reckoning_,
+                 "localization.localizer: dead reckoning alone from the same start");
     std::ostringstream csv;
     csv << "stamp_ns,kind,accepted,reason,score,dx,dy,dtheta_deg,mahalanobis\n";
     for (const LocalizerUpdate& u : updates_) {
@@ -186,6 +199,7 @@ class LocalizerNode : public engine::Node {
                 {"origin", {config_.origin_lat, config_.origin_lon}}};
     j["revolutions"] = trajectory_.size();
     j["distance_m"] = localizer_.distance();
+    j["gyro_bias_deg_s"] = localizer_.gyro_bias() / kDeg;
     for (int k = 0; k < 2; ++k) {
       j["updates"][KindName(static_cast<LocalizerUpdate::Kind>(k))] = {{"accepted", accepted_[k]},
                                                                        {"refused", refused_[k]}};
@@ -205,7 +219,8 @@ class LocalizerNode : public engine::Node {
   LocalizerNodeConfig config_;
   digital_map::DigitalMap map_;
   Localizer localizer_;
-  std::vector<io::TrajectoryPoint> trajectory_;
+  std::vector<io::TrajectoryPoint> trajectory_, dead_reckoning_;
+  std::optional<base::Pose2> first_odometry_;
   std::vector<LocalizerUpdate> updates_;
   int accepted_[2] = {0, 0}, refused_[2] = {0, 0};
 };
