@@ -15,19 +15,7 @@
 namespace navgraph::digital_map {
 namespace {
 
-struct Box {
-  Eigen::Vector2d min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d max = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
-
-  void Add(const Eigen::Vector2d& p) {
-    min = min.cwiseMin(p);
-    max = max.cwiseMax(p);
-  }
-  bool Contains(const Eigen::Vector2d& p) const {
-    return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
-  }
-  bool Valid() const { return min.x() <= max.x() && min.y() <= max.y(); }
-};
+using Box = Bounds;
 
 // The ring in metres, counter-clockwise (ccw) or clockwise; empty when it has fewer than
 // three vertices or no area.

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace navgraph::digital_map {
@@ -39,6 +40,21 @@ inline Eigen::Vector2d Centroid(const std::vector<Eigen::Vector2d>& ring) {
   }
   return o + c / (6.0 * a);
 }
+
+// An axis-aligned box that grows to hold the points added; empty (not Valid) at first.
+struct Bounds {
+  Eigen::Vector2d min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d max = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
+
+  void Add(const Eigen::Vector2d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  bool Contains(const Eigen::Vector2d& p) const {
+    return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
+  }
+  bool Valid() const { return min.x() <= max.x() && min.y() <= max.y(); }
+};
 
 // Even-odd point-in-ring test (a point on the boundary may go either way).
 inline bool PointInRing(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& ring) {

@@ -280,19 +280,7 @@ using Ring = std::vector<Eigen::Vector2d>;
 using digital_map::Centroid;
 using digital_map::SignedArea;
 
-struct Rect {
-  Eigen::Vector2d min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d max = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
-
-  void Add(const Eigen::Vector2d& p) {
-    min = min.cwiseMin(p);
-    max = max.cwiseMax(p);
-  }
-  bool Contains(const Eigen::Vector2d& p) const {
-    return p.x() >= min.x() && p.x() <= max.x() && p.y() >= min.y() && p.y() <= max.y();
-  }
-  bool Valid() const { return min.x() <= max.x() && min.y() <= max.y(); }
-};
+using Rect = digital_map::Bounds;
 
 // Liang–Barsky: the parameter range [t0, t1] ⊆ [0, 1] of a + t (b - a) inside the rect,
 // false if the segment misses it.
