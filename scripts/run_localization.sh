@@ -57,9 +57,11 @@ run, truth = sys.argv[1], sys.argv[2]
 for name, label in (("eval.json", "localization"), ("eval_dead_reckoning.json", "dead reckoning alone")):
     t = json.load(open(f"{run}/{name}"))["trajectory"]
     p, r = t["ate_translation_m"], t["ate_rotation_deg"]
+    lost = t["lost"]
     print(f"{label}, map frame, no alignment: position RMSE {p['rmse']:.3f} m, p95 {p['p95']:.3f} m, "
           f"max {p['max']:.3f} m; heading RMSE {r['rmse']:.3f} deg, max {r['max']:.3f} deg; "
-          f"{t['associated']} poses")
+          f"above {lost['threshold_m']:g} m for {lost['seconds']:.1f} s (longest "
+          f"{lost['longest_seconds']:.1f} s); {t['associated']} poses")
 def rows(f):
     return [[float(v) for v in l.split()] for l in open(f) if not l.startswith("#")]
 true = rows(truth)

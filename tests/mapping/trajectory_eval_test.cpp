@@ -81,6 +81,27 @@ TEST(TrajectoryEval, PathLengthOfAStraightLine) {
   EXPECT_DOUBLE_EQ(PathLength(t), 50.0);
 }
 
+TEST(TrajectoryEval, TimeLostAboveTheThresholdInAllAndTheLongestStretch) {
+  const auto t = Truth(30);  // 100 Hz for 30 s
+  auto e = t;
+  // 3 m off from 5 s to 7 s and from 10 s to 15 s; 1 m off elsewhere.
+  for (auto& p : e) {
+    const double s = static_cast<double>(p.stamp_ns - kT0) * 1e-9;
+    const bool lost = (s > 5.0 && s <= 7.0) || (s > 10.0 && s <= 15.0);
+    p.position += Eigen::Vector3d(lost ? 3.0 : 1.0, 0.0, 0.0);
+  }
+  const auto r = EvaluateTrajectory(e, t, {});
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.lost_threshold, 2.0);
+  EXPECT_NEAR(r.lost_seconds, 7.0, 0.011);
+  EXPECT_NEAR(r.longest_lost_seconds, 5.0, 0.011);
+  TrajectoryEvalConfig c;
+  c.lost_threshold = 5.0;
+  EXPECT_EQ(EvaluateTrajectory(e, t, c).lost_seconds, 0.0);
+  c.lost_threshold = 0.0;
+  EXPECT_NE(Validate(c).find("lost_threshold = 0"), std::string::npos);
+}
+
 TEST(TrajectoryEval, ConstantOffsetIsTheAteWithoutAlignmentAndZeroWithIt) {
   const auto t = Truth(30);
   auto e = t;

@@ -63,6 +63,8 @@ std::string Validate(const TrajectoryEvalConfig& c) {
       base::AddViolation(out, ("rpe_distances[" + std::to_string(i) + "]").c_str(),
                          c.rpe_distances[i], "0 < distance");
   if (c.rpe_step < 1) base::AddViolation(out, "rpe_step", c.rpe_step, "1 <= rpe_step");
+  if (!(c.lost_threshold > 0.0))
+    base::AddViolation(out, "lost_threshold", c.lost_threshold, "0 < lost_threshold");
   for (size_t i = 1; i < c.run_starts_ns.size(); ++i)
     if (c.run_starts_ns[i] <= c.run_starts_ns[i - 1])
       base::AddViolation(out, ("run_starts_ns[" + std::to_string(i) + "]").c_str(),
@@ -243,6 +245,18 @@ TrajectoryEvalResult EvaluateTrajectory(std::span<const io::TrajectoryPoint> est
     ar.push_back(AngleOf(e.linear()) * kRadToDeg);
   }
   r.ate_errors = at;
+  r.lost_threshold = config.lost_threshold;
+  double stretch = 0.0;
+  for (size_t i = 1; i < a.size(); ++i) {
+    if (at[i] <= config.lost_threshold || run[i] != run[i - 1]) {
+      stretch = 0.0;
+      continue;
+    }
+    const double dt = static_cast<double>(a[i].stamp_ns - a[i - 1].stamp_ns) * 1e-9;
+    r.lost_seconds += dt;
+    stretch += dt;
+    r.longest_lost_seconds = std::max(r.longest_lost_seconds, stretch);
+  }
   r.ate_translation = ComputeStats(std::move(at));
   r.ate_rotation = ComputeStats(std::move(ar));
   r.ate_rmse_percent =

@@ -64,6 +64,9 @@ struct TrajectoryEvalConfig {
   // (a merged map's): no RPE pair or segment spans a run's start, and the path length
   // does not bridge the gap. Empty: one run.
   std::vector<int64_t> run_starts_ns;
+  // A pose is "lost" when its ATE translation is above this [m] (localization issue: "never
+  // lost: no stretch of 10 s with more than 2 m of error").
+  double lost_threshold = 2.0;
 };
 
 // "" if usable, else one "<field> = <value>. Violated constraint: <constraint>" per line.
@@ -124,6 +127,11 @@ struct TrajectoryEvalResult {
   ErrorStats rpe_rotation;               // per frame [deg]
   std::vector<SegmentRpe> rpe_segments;  // one per config.rpe_distances
   std::vector<double> ate_errors;        // [m] per associated pose (for plots)
+  // Time with the ATE translation above config.lost_threshold [s]: in all, and the longest
+  // stretch (from the pose before the first such pose to the last, within one run).
+  double lost_threshold = 0.0;  // [m], the config's
+  double lost_seconds = 0.0;
+  double longest_lost_seconds = 0.0;
 };
 
 double PathLength(std::span<const io::TrajectoryPoint> trajectory);

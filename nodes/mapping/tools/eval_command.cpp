@@ -236,6 +236,9 @@ json TrajectoryJson(const TrajectoryEvalResult& tr) {
   j["ate_translation_m"] = StatsJson(tr.ate_translation);
   j["ate_rmse_percent_of_path"] = tr.ate_rmse_percent;
   j["ate_rotation_deg"] = StatsJson(tr.ate_rotation);
+  j["lost"] = {{"threshold_m", tr.lost_threshold},
+               {"seconds", tr.lost_seconds},
+               {"longest_seconds", tr.longest_lost_seconds}};
   j["rpe_per_frame_translation_m"] = StatsJson(tr.rpe_translation);
   j["rpe_per_frame_rotation_deg"] = StatsJson(tr.rpe_rotation);
   json segs = json::array();
