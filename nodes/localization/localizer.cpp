@@ -49,6 +49,7 @@ std::string Validate(const LocalizerConfig& c) {
     base::AddViolation(e, "max_search", c.max_search, "max_search >= matcher.search");
   if (!(c.match_every > 0.0))
     base::AddViolation(e, "match_every", c.match_every, "match_every > 0");
+  if (!(c.map_sigma >= 0.0)) base::AddViolation(e, "map_sigma", c.map_sigma, "map_sigma >= 0");
   if (!(c.gate_sigma > 0.0)) base::AddViolation(e, "gate_sigma", c.gate_sigma, "gate_sigma > 0");
   base::AppendPrefixed(e, "azimuth.", Validate(c.azimuth));
   base::AppendPrefixed(e, "azimuth_match.", Validate(c.azimuth_match));
@@ -195,7 +196,9 @@ std::vector<LocalizerUpdate> Localizer::Correct(int64_t stamp_ns,
       H(1, 1) = 1.0;
       H(0, 2) = -s * config_.mount_x - c * config_.mount_y;
       H(1, 2) = c * config_.mount_x - s * config_.mount_y;
-      Update(H, m.covariance, m.correction, u);
+      const Eigen::Matrix2d R =
+          m.covariance + Eigen::Matrix2d::Identity() * (config_.map_sigma * config_.map_sigma);
+      Update(H, R, m.correction, u);
     }
     updates.push_back(u);
   }

@@ -53,6 +53,9 @@ struct LocalizerConfig {
   double mount_x = 0.0, mount_y = 0.0, mount_yaw = 0.0;
   // A wall match every this much travel [m] (paper Sec. 3.2: 3 m).
   double match_every = 3.0;
+  // The map's own error, added to each wall match's covariance (σ on each axis) [m]: a
+  // downloaded map's buildings are each a little off, so one match is not the truth.
+  double map_sigma = 0.3;
   // Updates farther than this many σ (Mahalanobis) from the prediction are refused.
   double gate_sigma = 4.0;
   GaussianAzimuthConfig azimuth;

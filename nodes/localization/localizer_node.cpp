@@ -38,6 +38,7 @@ struct LocalizerNodeConfig {
   double search = WallMatcherConfig{}.search;
   double max_range = WallMatcherConfig{}.max_range;
   double gate_sigma = LocalizerConfig{}.gate_sigma;
+  double map_sigma = LocalizerConfig{}.map_sigma;
   double odometry_sigma_per_m = LocalizerConfig{}.odometry_sigma_per_m;
   double heading_sigma_deg_per_m = LocalizerConfig{}.heading_sigma_deg_per_m;
   std::string path;  // "" = no files
@@ -55,6 +56,7 @@ struct LocalizerNodeConfig {
     c.matcher.max_range = max_range;
     c.azimuth.max_range = max_range;
     c.gate_sigma = gate_sigma;
+    c.map_sigma = map_sigma;
     c.odometry_sigma_per_m = odometry_sigma_per_m;
     c.heading_sigma_deg_per_m = heading_sigma_deg_per_m;
     return c;
@@ -101,6 +103,10 @@ const engine::ConfigBinder<LocalizerNodeConfig>& Binder() {
         .Param("gate_sigma", &C::gate_sigma, "",
                "Updates farther than this many sigma from the prediction are refused",
                Between(0.5, 100.0))
+        .Param("map_sigma", &C::map_sigma, "m",
+               "The map's own error, added to every wall match (a downloaded map's buildings "
+               "are each a little off; 0 for a map that is exact)",
+               Between(0.0, 10.0))
         .Param("odometry_sigma_per_m", &C::odometry_sigma_per_m, "",
                "Dead reckoning's position error growth, 1 sigma per metre", Between(0.0, 1.0))
         .Param("heading_sigma_per_m", &C::heading_sigma_deg_per_m, "deg",

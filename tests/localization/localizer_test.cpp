@@ -90,6 +90,7 @@ TEST(Localizer, TheMapHoldsThePoseWhileDeadReckoningDrifts) {
   const std::vector<base::Pose2> route = Route();
   LocalizerConfig config;
   config.mount_x = 0.3;
+  config.map_sigma = 0.0;  // the test's map is the world itself: no map error to allow for
   config.initial = {route[0].x + 0.8, route[0].y - 0.6, route[0].theta + 1.5 * kDeg};
   Localizer localizer(map, digital_map::RasterizeWalls(map), config);
 
