@@ -63,16 +63,20 @@ navgraph_add_algorithm(NAME localization
   TESTS deskew_test.cpp dead_reckoning_test.cpp TEST_LIBS navgraph::odometry)
 
 # Localization on the digital map (paper Sec. 3): the azimuth from a Gaussian map of the
-# static cloud's wall normals (Sec. 3.1) and the wall matcher of Eq. 1 (Sec. 3.2).
+# static cloud's wall normals (Sec. 3.1) and the wall matcher of Eq. 1 (Sec. 3.2); the
+# run's picture (OpenCV inside render.cpp).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 navgraph_add_algorithm(NAME localization_map
   SOURCES localization/gaussian_azimuth.cpp localization/wall_matcher.cpp
-    localization/localizer.cpp
+    localization/localizer.cpp localization/render.cpp
   PUBLIC_LINK navgraph::msgs navgraph::digital_map Eigen3::Eigen
+  PRIVATE_LINK opencv_core opencv_imgproc opencv_imgcodecs
   INCLUDE_DIRS ${NODES_INCLUDE}
   DOMAIN localization ADAPTERS localization/localizer_node.cpp
   ADAPTER_LINK navgraph::io_tum nlohmann_json::nlohmann_json
   TESTS localization/gaussian_azimuth_test.cpp localization/wall_matcher_test.cpp
     localization/localizer_test.cpp)
+target_include_directories(navgraph_localization_map SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The mapping algorithms of paper Sec. 2.3 and 5, one library each (mapping/*.cmake):
 # the pose graph and its solver, ICP, keyframes and loop closure, the map builder,

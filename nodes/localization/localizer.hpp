@@ -95,6 +95,7 @@ class Localizer {
   // Of (x, y, θ, b): metres, radians, radians per second.
   const Eigen::Matrix4d& covariance() const { return covariance_; }
   double gyro_bias() const { return bias_; }  // [rad/s], as estimated
+  const digital_map::ModelImage& model() const { return model_; }
   double distance() const { return distance_; }
 
  private:

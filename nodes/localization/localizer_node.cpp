@@ -16,6 +16,7 @@
 #include "io/tum.hpp"
 #include "localization/localizer.hpp"
 #include "localization/register.hpp"
+#include "localization/render.hpp"
 #include "navgraph/base/atomic_file.hpp"
 #include "navgraph/engine/registry.hpp"
 #include "navgraph/msgs/eigen.hpp"
@@ -114,7 +115,8 @@ const engine::ConfigBinder<LocalizerNodeConfig>& Binder() {
         .Param("path", &C::path, "",
                "Directory of the outputs written at the end (\"\" = none): localization.tum "
                "(the base in the map frame per revolution), dead_reckoning.tum (dead "
-               "reckoning alone from the same start), updates.csv, localization.json");
+               "reckoning alone from the same start), updates.csv, localization.json, "
+               "localization.png (the map's walls with both paths and the wall matches)");
     return b;
   }();
   return binder;
@@ -158,6 +160,8 @@ class LocalizerNode : public engine::Node {
     dead_reckoning_.push_back(io::TrajectoryPoint::FromPose(cloud->header.stamp_ns, d));
     for (const LocalizerUpdate& u : localizer_.Correct(cloud->header.stamp_ns, cloud->points)) {
       updates_.push_back(u);
+      if (u.accepted && u.kind == LocalizerUpdate::Kind::kWalls)
+        matches_.emplace_back(localizer_.pose().x, localizer_.pose().y);
       ++(u.accepted ? accepted_ : refused_)[static_cast<int>(u.kind)];
     }
     const base::Pose2& p = localizer_.pose();
@@ -212,6 +216,19 @@ class LocalizerNode : public engine::Node {
     }
     if (const auto failure = base::WriteFileAtomically(dir / "localization.json", j.dump(2) + '\n'))
       throw std::runtime_error((dir / "localization.json").string() + ": " + failure->message());
+    // The picture: the map's walls, dead reckoning, the localized path, the wall matches.
+    auto xy = [](const std::vector<io::TrajectoryPoint>& t) {
+      std::vector<Eigen::Vector2d> points;
+      for (const auto& p : t) points.push_back(p.position.head<2>());
+      return points;
+    };
+    const std::vector<PicturePath> paths = {{xy(dead_reckoning_), {220, 40, 40}, "dead reckoning"},
+                                            {xy(trajectory_), {30, 90, 220}, "localization"},
+                                            {matches_, {20, 160, 60}, "wall matches", true}};
+    RenderLocalization(dir / "localization.png", localizer_.model(), paths,
+                       "navgraph localization: " + std::to_string(trajectory_.size()) + " poses, " +
+                           std::to_string(accepted_[1]) + " wall matches, " +
+                           std::to_string(accepted_[0]) + " azimuth updates");
   }
 
  private:
@@ -227,6 +244,7 @@ class LocalizerNode : public engine::Node {
   Localizer localizer_;
   std::vector<io::TrajectoryPoint> trajectory_, dead_reckoning_;
   std::optional<base::Pose2> first_odometry_;
+  std::vector<Eigen::Vector2d> matches_;  // the pose after each accepted wall match
   std::vector<LocalizerUpdate> updates_;
   int accepted_[2] = {0, 0}, refused_[2] = {0, 0};
 };
@@ -245,7 +263,8 @@ void RegisterLocalizerNode(engine::Registry& registry) {
       "every match_every metres by matching the cloud's wall points against the model image "
       "of the map (Eq. 1, Sec. 3.2), each update gated. Emits the base's pose with its "
       "covariance per revolution; writes localization.tum, updates.csv (every update: kind, "
-      "accepted or why not, score, correction) and localization.json into path at the end. "
+      "accepted or why not, score, correction), localization.json and localization.png into "
+      "path at the end. "
       "docs/localization.md.";
   t.inputs = {engine::Port<msgs::PointCloud>("cloud", "Static cloud (human_remover.static)"),
               engine::Port<msgs::PoseStamped>("odom", "The base's dead-reckoned pose")};
