@@ -37,6 +37,18 @@ std::pair<int, std::string> Shell(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// Runs `node ARGUMENTS` (stdout only), killed and run again when it takes over 60 s, three
+// runs at most: Node 18 (Debian 12) now and then deadlocks while it loads the reference
+// reader's WASM decompressors (tests/log/mcap_js_check.cpp has the details).
+std::pair<int, std::string> Node(const std::string& arguments) {
+  std::pair<int, std::string> result;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    result = Shell("timeout -k 5 60 node " + arguments);
+    if (result.first != 124 && result.first != 137) return result;  // 124, 137: timed out
+  }
+  return result;
+}
+
 void RequireNode() {
   ASSERT_TRUE(fs::exists(kJs / "node_modules/@mcap/core"))
       << "the npm packages of " << kJs << " are missing: run scripts/setup.sh";
@@ -62,7 +74,7 @@ void CheckLogOfARun(const Run& run, const fs::path& dir, size_t expect_channels)
   ASSERT_TRUE(ours.complete());
   ASSERT_EQ(ours.channels().size(), expect_channels);
 
-  const auto [code, text] = Shell("node " + (kJs / "check_mcap.mjs").string() + " " + log.string());
+  const auto [code, text] = Node((kJs / "check_mcap.mjs").string() + " " + log.string());
   ASSERT_EQ(code, 0) << text;
   const json theirs = json::parse(text);
   for (const char* reader : {"indexed", "stream"}) {
@@ -86,7 +98,7 @@ void CheckLogOfARun(const Run& run, const fs::path& dir, size_t expect_channels)
   }
 
   const auto [fcode, ftext] =
-      Shell("node " + (kJs / "check_foxglove.mjs").string() + " " + log.string() + " 2>&1");
+      Node((kJs / "check_foxglove.mjs").string() + " " + log.string() + " 2>&1");
   ASSERT_EQ(fcode, 0) << ftext;
   const json fox = json::parse(ftext);
   for (const auto& [id, channel] : ours.channels()) {

@@ -120,6 +120,21 @@ std::pair<std::string, int> RunCommand(const std::string& command) {
   return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
 }
 
+// Runs `node ARGUMENTS`, stderr with stdout. Node 18 (Debian 12) now and then deadlocks
+// while it loads the reference reader's WASM decompressors: every thread waits on a futex
+// and nothing is read (seen under ctest -j2; strace shows no I/O). So a run over 60 s is
+// killed and run again, three runs at most; a file that hangs the reader every time still
+// fails the test, with the command in the message.
+std::pair<std::string, int> RunNode(const std::string& arguments) {
+  std::pair<std::string, int> result;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    result = RunCommand("timeout -k 5 60 node " + arguments + " 2>&1");
+    if (result.second != 124 && result.second != 137) return result;  // 124, 137: timed out
+  }
+  result.first += "\n(node timed out three times)";
+  return result;
+}
+
 TEST(McapJsCheck, SampleSha256) {  // the FIPS 180-4 example, so that a mismatch below is real
   Sha256 h;
   h.Update(AsBytes("abc"));
@@ -189,9 +204,8 @@ TEST_P(McapJsCheck, ReferenceReaderSeesWhatWeWrote) {
     }
   }
 
-  const std::string command =
-      "node " + (kJsDir / "check_mcap.mjs").string() + " " + file.string() + " 2>&1";
-  const auto [out, status] = RunCommand(command);
+  const std::string command = (kJsDir / "check_mcap.mjs").string() + " " + file.string();
+  const auto [out, status] = RunNode(command);
   ASSERT_EQ(status, 0) << command << "\n" << out;
   const nlohmann::json report = nlohmann::json::parse(out);
 
