@@ -13,13 +13,33 @@
 #include "navgraph/base/violation.hpp"
 
 namespace navgraph::digital_map {
-namespace {
 
-using Box = Bounds;
+std::optional<LatLon> FrameOrigin(const std::optional<LatLon>& origin,
+                                  const std::optional<LatLonBox>& bbox,
+                                  const std::optional<LatLonBox>& header_box) {
+  if (origin) return origin;
+  if (bbox) return Centre(*bbox);
+  if (header_box) return Centre(*header_box);
+  return std::nullopt;
+}
 
-// The ring in metres, counter-clockwise (ccw) or clockwise; empty when it has fewer than
-// three vertices or no area.
-Ring Project(const LocalFrame& frame, const GeoRing& geo, bool ccw) {
+LatLon Centre(const LatLonBox& box) {
+  return {(box.min_lat + box.max_lat) / 2, (box.min_lon + box.max_lon) / 2};
+}
+
+Bounds LocalBox(const LocalFrame& frame, const std::optional<LatLonBox>& box) {
+  Bounds out;
+  if (!box) {
+    out.min = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
+    out.max = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    return out;
+  }
+  for (const double lat : {box->min_lat, box->max_lat})
+    for (const double lon : {box->min_lon, box->max_lon}) out.Add(frame.Forward(lat, lon));
+  return out;
+}
+
+Ring ProjectRing(const LocalFrame& frame, const std::vector<LatLon>& geo, bool ccw) {
   Ring ring;
   ring.reserve(geo.size());
   for (const LatLon& l : geo) ring.push_back(frame.Forward(l.lat, l.lon));
@@ -29,15 +49,6 @@ Ring Project(const LocalFrame& frame, const GeoRing& geo, bool ccw) {
   if ((a > 0.0) != ccw) std::reverse(ring.begin(), ring.end());
   return ring;
 }
-
-bool IsYes(std::string_view v) { return v == "yes" || v == "true" || v == "1"; }
-
-// Ways before relations, each in id order.
-bool OsmOrder(int64_t a, int64_t b) {
-  return std::make_pair(a < 0, a < 0 ? -a : a) < std::make_pair(b < 0, b < 0 ? -b : b);
-}
-
-}  // namespace
 
 bool IsStreet(std::string_view highway) {
   static constexpr std::string_view kNotStreets[] = {
@@ -76,48 +87,30 @@ DigitalMap LoadDigitalMap(const DigitalMapConfig& config) {
   options.area_keys = {"building"};
   OsmData data = ReadOsmFile(config.file, options);
 
-  LatLon origin;
-  if (config.origin) {
-    origin = *config.origin;
-  } else if (config.bbox) {
-    origin = {(config.bbox->min_lat + config.bbox->max_lat) / 2,
-              (config.bbox->min_lon + config.bbox->max_lon) / 2};
-  } else if (data.header_box) {
-    origin = {(data.header_box->min_lat + data.header_box->max_lat) / 2,
-              (data.header_box->min_lon + data.header_box->max_lon) / 2};
-  } else if (const auto box = DataBox(data)) {
-    origin = {(box->min_lat + box->max_lat) / 2, (box->min_lon + box->max_lon) / 2};
-  }
-  const LocalFrame frame(origin.lat, origin.lon);
+  std::optional<LatLon> origin = FrameOrigin(config.origin, config.bbox, data.header_box);
+  if (!origin) origin = Centre(DataBox(data).value_or(LatLonBox{}));  // the data's centre
+  const LocalFrame frame(origin->lat, origin->lon);
 
   DigitalMap map;
   map.source = config.file;
-  map.origin = origin;
+  map.origin = *origin;
   map.projection = frame.projection();
 
-  Box clip;
-  if (config.bbox) {
-    for (const double lat : {config.bbox->min_lat, config.bbox->max_lat})
-      for (const double lon : {config.bbox->min_lon, config.bbox->max_lon})
-        clip.Add(frame.Forward(lat, lon));
-  } else {
-    clip.min = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
-    clip.max = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  }
-  Box extent;
+  const Bounds clip = LocalBox(frame, config.bbox);
+  Bounds extent;
 
   std::sort(data.areas.begin(), data.areas.end(),
-            [](const OsmArea& a, const OsmArea& b) { return OsmOrder(a.id, b.id); });
+            [](const OsmArea& a, const OsmArea& b) { return OsmIdOrder(a.id, b.id); });
   for (const OsmArea& area : data.areas) {
     const std::string_view building = area.tags["building"];
     if (building.empty() || building == "no") continue;
     for (const GeoPolygon& part : area.parts) {
       MapBuilding b;
       b.osm_id = area.id;
-      b.outer = Project(frame, part.outer, true);
+      b.outer = ProjectRing(frame, part.outer, true);
       if (b.outer.empty() || !clip.Contains(Centroid(b.outer))) continue;
       for (const GeoRing& hole : part.holes) {
-        Ring h = Project(frame, hole, false);
+        Ring h = ProjectRing(frame, hole, false);
         if (!h.empty()) b.holes.push_back(std::move(h));
       }
       for (const auto& p : b.outer) extent.Add(p);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "digital_map/geometry.hpp"
 #include "digital_map/local_frame.hpp"
 
 namespace navgraph::digital_map {
@@ -62,6 +63,22 @@ struct DigitalMap {
 // std::runtime_error naming the file for one that is missing, unreadable, not OSM, or
 // holds no building (a map without walls cannot localize anything).
 DigitalMap LoadDigitalMap(const DigitalMapConfig& config);
+
+// The origin of a map's local frame, by the rule the digital map and the simulator's OSM
+// worlds share: the one given, else the centre of the box, else the centre of the file's
+// header box; none when only the data can tell (then the centre of the data).
+std::optional<LatLon> FrameOrigin(const std::optional<LatLon>& origin,
+                                  const std::optional<LatLonBox>& bbox,
+                                  const std::optional<LatLonBox>& header_box);
+LatLon Centre(const LatLonBox& box);
+
+// A box in the local frame: the bounds of its four corners (the frame is not aligned with
+// the degrees: the meridians converge); every point of the plane without a box.
+Bounds LocalBox(const LocalFrame& frame, const std::optional<LatLonBox>& box);
+
+// A ring in metres, counter-clockwise (ccw) or clockwise; empty when it has fewer than
+// three vertices or no area.
+Ring ProjectRing(const LocalFrame& frame, const std::vector<LatLon>& ring, bool ccw);
 
 // Whether a highway=* value is a street the robot could drive or walk along (no
 // platforms, stops, proposed or razed ways, elevators).

@@ -163,25 +163,26 @@ OsmData ReadOsmFile(const std::string& path, const OsmReadOptions& options) {
   return data;
 }
 
+void LatLonBounds::Add(const LatLon& l) {
+  if (!box) {
+    box = LatLonBox{l.lat, l.lon, l.lat, l.lon};
+    return;
+  }
+  box->min_lat = std::min(box->min_lat, l.lat);
+  box->min_lon = std::min(box->min_lon, l.lon);
+  box->max_lat = std::max(box->max_lat, l.lat);
+  box->max_lon = std::max(box->max_lon, l.lon);
+}
+
 std::optional<LatLonBox> DataBox(const OsmData& data) {
-  std::optional<LatLonBox> box;
-  auto extend = [&box](const LatLon& l) {
-    if (!box) {
-      box = LatLonBox{l.lat, l.lon, l.lat, l.lon};
-      return;
-    }
-    box->min_lat = std::min(box->min_lat, l.lat);
-    box->min_lon = std::min(box->min_lon, l.lon);
-    box->max_lat = std::max(box->max_lat, l.lat);
-    box->max_lon = std::max(box->max_lon, l.lon);
-  };
-  for (const OsmNode& n : data.nodes) extend(n.location);
+  LatLonBounds bounds;
+  for (const OsmNode& n : data.nodes) bounds.Add(n.location);
   for (const OsmWay& w : data.ways)
-    for (const LatLon& l : w.points) extend(l);
+    for (const LatLon& l : w.points) bounds.Add(l);
   for (const OsmArea& a : data.areas)
     for (const GeoPolygon& p : a.parts)
-      for (const LatLon& l : p.outer) extend(l);
-  return box;
+      for (const LatLon& l : p.outer) bounds.Add(l);
+  return bounds.box;
 }
 
 }  // namespace navgraph::digital_map

@@ -79,7 +79,22 @@ struct OsmReadOptions {
 // directory, cannot be read, is not OSM (libosmium's message) or holds no OSM object.
 OsmData ReadOsmFile(const std::string& file, const OsmReadOptions& options = {});
 
+// A WGS84 box that grows to hold the locations added; none before the first.
+struct LatLonBounds {
+  std::optional<LatLonBox> box;
+  void Add(const LatLon& l);
+};
+
 // The box of every location of `data` (nodes, ways, areas' outer rings); none when empty.
 std::optional<LatLonBox> DataBox(const OsmData& data);
+
+// OSM's yes of a boolean tag (Key:oneway, Key:area, ...): "yes", "true" or "1".
+inline bool IsYes(std::string_view v) { return v == "yes" || v == "true" || v == "1"; }
+
+// The order of OSM ids as both readers keep their objects: ways (positive ids) before
+// relations (negative), each by id.
+inline bool OsmIdOrder(int64_t a, int64_t b) {
+  return std::make_pair(a < 0, a < 0 ? -a : a) < std::make_pair(b < 0, b < 0 ? -b : b);
+}
 
 }  // namespace navgraph::digital_map

@@ -137,7 +137,8 @@ class LocalizerNode : public engine::Node {
   explicit LocalizerNode(const LocalizerNodeConfig& config)
       : config_(config),
         map_(digital_map::LoadDigitalMap(config.ToMapConfig())),
-        localizer_(map_, RasterizeWalls(map_, config.resolution), config.ToLocalizerConfig()) {}
+        localizer_(map_, RasterizeWalls(map_, config.resolution), config.ToLocalizerConfig()),
+        start_(localizer_.pose()) {}
 
   void Process(engine::ProcessContext& ctx) override {
     const auto cloud = ctx.Input<msgs::PointCloud>(kInCloud);
@@ -152,8 +153,7 @@ class LocalizerNode : public engine::Node {
     // Dead reckoning alone from the same start, for comparison (dead_reckoning.tum).
     if (!first_odometry_) first_odometry_ = odometry;
     const base::Pose2 dead =
-        base::Compose(config_.ToLocalizerConfig().initial,
-                      base::Compose(base::Inverse(*first_odometry_), odometry));
+        base::Compose(start_, base::Compose(base::Inverse(*first_odometry_), odometry));
     Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
     d.translate(Eigen::Vector3d(dead.x, dead.y, 0.0));
     d.rotate(Eigen::AngleAxisd(dead.theta, Eigen::Vector3d::UnitZ()));
@@ -243,6 +243,7 @@ class LocalizerNode : public engine::Node {
   digital_map::DigitalMap map_;
   Localizer localizer_;
   std::vector<io::TrajectoryPoint> trajectory_, dead_reckoning_;
+  base::Pose2 start_;  // the initial pose, where dead reckoning alone starts
   std::optional<base::Pose2> first_odometry_;
   std::vector<Eigen::Vector2d> matches_;  // the pose after each accepted wall match
   std::vector<LocalizerUpdate> updates_;

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -49,6 +51,9 @@ TEST(OsmWriter, AMapWrittenAndReadBackIsTheSameMap) {
   const DigitalMap city = City();
   const fs::path path = fs::temp_directory_path() / "navgraph_osm_writer_test.osm";
   WriteOsmFile(city, path.string());
+  std::ifstream written(path);
+  const std::string bytes((std::istreambuf_iterator<char>(written)),
+                          std::istreambuf_iterator<char>());
   DigitalMapConfig config;
   config.file = path.string();
   config.origin = city.origin;
@@ -70,8 +75,8 @@ TEST(OsmWriter, AMapWrittenAndReadBackIsTheSameMap) {
   EXPECT_TRUE(back.streets[1].oneway);
   EXPECT_EQ(back.streets[1].highway, "footway");
   EXPECT_EQ(back.streets[1].centerline.size(), 3u);
-  // The same map gives the same bytes.
-  EXPECT_EQ(ToOsmXml(city), ToOsmXml(city));
+  // The file holds the text, and the same map (built again) gives the same bytes.
+  EXPECT_EQ(bytes, ToOsmXml(City()));
 }
 
 TEST(MapErrors, TheExactMapIsTheWorld) {

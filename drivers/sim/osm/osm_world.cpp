@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "digital_map/digital_map.hpp"
 #include "digital_map/geometry.hpp"
 #include "digital_map/local_frame.hpp"
 #include "digital_map/osm_file.hpp"
@@ -64,8 +65,6 @@ std::optional<double> ParseNonNegative(std::string_view value) {
   if (!n || !value.empty()) return std::nullopt;
   return n;
 }
-
-bool IsYes(std::string_view v) { return v == "yes" || v == "true" || v == "1"; }
 
 std::string Number(double v) {
   char buf[32];
@@ -130,7 +129,7 @@ std::optional<Surface> AreaSurface(const OsmTags& tags) {
                      leisure == "park" || leisure == "garden";
   const bool gravel_landuse = landuse == "gravel" || landuse == "quarry";
   const bool square = tags["place"] == "square" ||
-                      (highway == "pedestrian" && IsYes(tags["area"])) ||
+                      (highway == "pedestrian" && digital_map::IsYes(tags["area"])) ||
                       tags["area:highway"] == "pedestrian";
   const std::string_view parking = tags["parking"];
   const bool surface_parking = amenity == "parking" && parking != "underground" &&
@@ -185,9 +184,10 @@ std::optional<RawRoad> RoadOf(const digital_map::OsmWay& way, const OsmConfig& c
   const std::string_view highway = tags["highway"];
   if (highway.empty()) return std::nullopt;
   const std::optional<RoadKind> kind = RoadKindOf(highway);
-  if (!kind || IsYes(tags["area"]) || tags["area:highway"] != "") return std::nullopt;
+  if (!kind || digital_map::IsYes(tags["area"]) || tags["area:highway"] != "") return std::nullopt;
   const std::string_view tunnel = tags["tunnel"];
-  if ((!tunnel.empty() && tunnel != "no") || IsYes(tags["indoor"])) return std::nullopt;
+  if ((!tunnel.empty() && tunnel != "no") || digital_map::IsYes(tags["indoor"]))
+    return std::nullopt;
   RawRoad raw;
   raw.way_id = way.id;
   raw.points = way.points;
@@ -196,8 +196,8 @@ std::optional<RawRoad> RoadOf(const digital_map::OsmWay& way, const OsmConfig& c
   road.source_id = SourceId(way.id);
   road.kind = *kind;
   const std::string_view oneway = tags["oneway"];
-  road.oneway =
-      IsYes(oneway) || oneway == "-1" || tags["junction"] == "roundabout" || highway == "motorway";
+  road.oneway = digital_map::IsYes(oneway) || oneway == "-1" || tags["junction"] == "roundabout" ||
+                highway == "motorway";
   if (oneway == "-1") {  // drawn against the traffic
     std::reverse(raw.points.begin(), raw.points.end());
     std::reverse(raw.node_ids.begin(), raw.node_ids.end());
@@ -280,7 +280,7 @@ using Ring = std::vector<Eigen::Vector2d>;
 using digital_map::Centroid;
 using digital_map::SignedArea;
 
-using Rect = digital_map::Bounds;
+using Rect = digital_map::Bounds;  // the one growing box
 
 // Liang–Barsky: the parameter range [t0, t1] ⊆ [0, 1] of a + t (b - a) inside the rect,
 // false if the segment misses it.
@@ -347,26 +347,13 @@ class Projector {
 
   Eigen::Vector2d operator()(const LatLon& l) const { return frame_.Forward(l.lat, l.lon); }
 
-  // The ring in metres, oriented counter-clockwise (ccw) or clockwise; empty if it has
-  // fewer than 3 distinct vertices or no area.
-  Ring RingOf(const GeoRing& geo, bool ccw) const {
-    Ring ring;
-    ring.reserve(geo.size());
-    for (const auto& l : geo) ring.push_back((*this)(l));
-    if (ring.size() < 3) return {};
-    const double a = SignedArea(ring);
-    if (std::abs(a) < 1e-9) return {};
-    if ((a > 0.0) != ccw) std::reverse(ring.begin(), ring.end());
-    return ring;
-  }
-
   // Outer CCW, holes CW (world.hpp); nullopt if the outer ring is degenerate.
   std::optional<Polygon> PolygonOf(const GeoPolygon& geo) const {
     Polygon p;
-    p.outer = RingOf(geo.outer, true);
+    p.outer = digital_map::ProjectRing(frame_, geo.outer, true);
     if (p.outer.empty()) return std::nullopt;
     for (const GeoRing& hole : geo.holes) {
-      Ring h = RingOf(hole, false);
+      Ring h = digital_map::ProjectRing(frame_, hole, false);
       if (!h.empty()) p.holes.push_back(std::move(h));
     }
     return p;
@@ -419,14 +406,17 @@ std::vector<std::pair<int64_t, Crossing>> FindCrossings(const Collected& data,
 // The centre of the data read, for a file without a header box and a config without
 // bbox or origin.
 LatLon DataCentre(const Collected& data) {
-  digital_map::OsmData kept;  // only what is kept counts
-  for (const auto& b : data.buildings) kept.areas.push_back({b.osm_id, b.parts, {}});
-  for (const auto& a : data.areas) kept.areas.push_back({a.osm_id, a.parts, {}});
-  for (const auto& r : data.roads) kept.ways.push_back({r.way_id, r.points, {}, {}});
-  for (const auto& p : data.props) kept.nodes.push_back({p.node_id, p.location, {}});
-  const std::optional<LatLonBox> box = digital_map::DataBox(kept);
-  if (!box) return {};
-  return {(box->min_lat + box->max_lat) / 2, (box->min_lon + box->max_lon) / 2};
+  digital_map::LatLonBounds bounds;  // only what is kept counts
+  for (const auto& b : data.buildings)
+    for (const auto& p : b.parts)
+      for (const auto& l : p.outer) bounds.Add(l);
+  for (const auto& a : data.areas)
+    for (const auto& p : a.parts)
+      for (const auto& l : p.outer) bounds.Add(l);
+  for (const auto& r : data.roads)
+    for (const auto& l : r.points) bounds.Add(l);
+  for (const auto& p : data.props) bounds.Add(p.location);
+  return bounds.box ? digital_map::Centre(*bounds.box) : LatLon{};
 }
 
 }  // namespace
@@ -591,18 +581,9 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
   const digital_map::OsmData file = digital_map::ReadOsmFile(config.file);
   Collected data = Interpret(file, config);
 
-  LatLon origin;
-  if (config.origin) {
-    origin = *config.origin;
-  } else if (config.bbox) {
-    origin = {(config.bbox->min_lat + config.bbox->max_lat) / 2,
-              (config.bbox->min_lon + config.bbox->max_lon) / 2};
-  } else if (file.header_box) {
-    origin = {(file.header_box->min_lat + file.header_box->max_lat) / 2,
-              (file.header_box->min_lon + file.header_box->max_lon) / 2};
-  } else {
-    origin = DataCentre(data);
-  }
+  std::optional<LatLon> found =
+      digital_map::FrameOrigin(config.origin, config.bbox, file.header_box);
+  const LatLon origin = found ? *found : DataCentre(data);
   const LocalFrame frame(origin.lat, origin.lon);
   const Projector project(frame);
 
@@ -614,16 +595,7 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
   world.georeference.projection = frame.projection();
   world.georeference.attribution = "© OpenStreetMap contributors";
 
-  Rect clip;  // the box in metres, or everything
-  if (config.bbox) {
-    const LatLonBox& b = *config.bbox;
-    for (const double lat : {b.min_lat, b.max_lat}) {
-      for (const double lon : {b.min_lon, b.max_lon}) clip.Add(frame.Forward(lat, lon));
-    }
-  } else {
-    clip.min = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
-    clip.max = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  }
+  const Rect clip = digital_map::LocalBox(frame, config.bbox);  // the box in metres, or all
   Rect extent;  // of what is kept, the bounds without a box
 
   uint32_t next_id = 1;
@@ -633,14 +605,10 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
     }
     return next_id++;
   };
-  // Ways before relations, each in id order.
-  auto osm_order = [](int64_t a, int64_t b) {
-    return std::make_pair(a < 0, a < 0 ? -a : a) < std::make_pair(b < 0, b < 0 ? -b : b);
-  };
-
-  std::sort(
-      data.buildings.begin(), data.buildings.end(),
-      [&](const RawBuilding& a, const RawBuilding& b) { return osm_order(a.osm_id, b.osm_id); });
+  std::sort(data.buildings.begin(), data.buildings.end(),
+            [&](const RawBuilding& a, const RawBuilding& b) {
+              return digital_map::OsmIdOrder(a.osm_id, b.osm_id);
+            });
   for (const RawBuilding& raw : data.buildings) {
     for (const GeoPolygon& part : raw.parts) {
       std::optional<Polygon> polygon = project.PolygonOf(part);
@@ -675,8 +643,9 @@ WorldDescription LoadOsmWorld(const OsmConfig& config) {
     }
   }
 
-  std::sort(data.areas.begin(), data.areas.end(),
-            [&](const RawArea& a, const RawArea& b) { return osm_order(a.osm_id, b.osm_id); });
+  std::sort(data.areas.begin(), data.areas.end(), [&](const RawArea& a, const RawArea& b) {
+    return digital_map::OsmIdOrder(a.osm_id, b.osm_id);
+  });
   for (const RawArea& raw : data.areas) {
     for (const GeoPolygon& part : raw.parts) {
       std::optional<Polygon> polygon = project.PolygonOf(part);
